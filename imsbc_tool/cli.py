@@ -129,7 +129,7 @@ def _cmd_trade(args):
     from .report.files import write_results
     from .report.html import render_trade
     tests = parse_tests(args.tests)
-    vary = parse_vary(args.vary, args.base) if args.vary is not None else []
+    vary = [v for text in args.vary or () for v in parse_vary(text, args.base)]
     presets = (parse_presets(args.presets) if args.presets is not None
                else [] if vary else parse_presets("quick,standard,reference"))
     variants = presets + vary
@@ -232,8 +232,9 @@ def build_parser():
                    help=f"comma-separated tests (default: all: {', '.join(AVAILABLE_TESTS)})")
     t.add_argument("--presets", default=None, metavar="P1,P2",
                    help="presets to compare (default: quick,standard,reference)")
-    t.add_argument("--vary", default=None, metavar="KNOB=v1,v2",
-                   help="one knob on --base (with --presets: rows of both); knobs: " + "; ".join(
+    t.add_argument("--vary", action="append", default=None, metavar="KNOB=v1,v2",
+                   help="a knob on --base, one row per value; repeat for more knobs (with "
+                        "--presets: rows of both); knobs: " + "; ".join(
                        f"{k} ({v[3]})" for k, v in KNOBS.items()))
     t.add_argument("--base", default="standard", help="preset a --vary knob is applied to")
     t.add_argument("--reference", default=None, metavar="PRESET|KNOB=V",

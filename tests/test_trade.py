@@ -89,7 +89,24 @@ def test_cli_writes_json_page_and_figure(tmp_path, stand_in, capsys):
     assert "quick" in capsys.readouterr().out
 
 
+def test_cli_vary_repeats_for_several_knobs(tmp_path, stand_in):
+    """Two --vary options give rows of both knobs; pretilt_until_deg=0 (the test rate
+    throughout) is a valid value, and reaches the row's fidelity."""
+    out = tmp_path / "t"
+    assert cli.main(["trade", GLASS, "--tests", "tilt", "--presets", "standard",
+                     "--vary", "rayleigh_fraction=0.4", "--vary", "pretilt_until_deg=0",
+                     "--out", str(out)]) == 0
+    t = json.loads((out / "trade.json").read_text())
+    assert [r["label"] for r in t["rows"]] == ["standard", "rayleigh_fraction=0.4",
+                                              "pretilt_until_deg=0"]
+    assert stand_in.calls[-1] == "standard+pretilt_until_deg=0"
+    fid, _, _ = trade.realise(trade.parse_vary("pretilt_until_deg=0", "standard")[0],
+                              load_material(GLASS), 0.3)
+    assert fid.pretilt_until_deg == 0.0 and fid.overlap_bound == 0.005
+
+
 @pytest.mark.parametrize("argv, fragment", [
+    (["--vary", "pretilt_until_deg=-1"], "must be a number >= 0"),
     (["--vary", ""], "write KNOB=v1,v2"),
     (["--vary", "colour=1"], "unknown knob"),
     (["--vary", "dt_fraction=fast"], "is not a float"),

@@ -32,7 +32,10 @@ KNOBS = {
     "hw_implicit": ("fidelity", bool, (True, False), "semi-implicit Haff-Werner branch"),
     "tangential": ("material", str, ("haff_werner", "cundall_strack"), "tangential contact law"),
     "rate_deg_per_s": ("assess", float, None, "tilt rate [deg/s]"),
+    "pretilt_until_deg": ("fidelity", float, None,
+                          "fast approach up to this tilt [deg] (0: the test rate throughout)"),
 }
+ZERO_ALLOWED = {"pretilt_until_deg"}     # knobs for which 0 means "off"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -63,7 +66,10 @@ def parse_value(knob, text):
     if allowed is not None and value not in allowed:
         raise ValueError(f"--vary {knob}: {text!r} is not one of "
                          f"{', '.join(str(a) for a in allowed)}")
-    if kind in (float, int) and not (math.isfinite(value) and value > 0):
+    if kind in (float, int) and knob in ZERO_ALLOWED:
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"--vary {knob}: {text!r} must be a number >= 0")
+    elif kind in (float, int) and not (math.isfinite(value) and value > 0):
         raise ValueError(f"--vary {knob}: {text!r} must be a positive number")
     return value
 
