@@ -189,6 +189,39 @@ def test_executor_runs_the_coarse_sweep_as_one_batch():
     assert sum(map(len, batches)) == res.evaluations
 
 
+COARSE = (0.2, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)    # the shaking searches' coarse sweep
+
+
+@pytest.mark.parametrize("response", [ramp, sigmoid, step])
+def test_coarse_batches_skip_points_above_the_crossing_and_change_nothing_else(response):
+    """In batches of 5, the 2.5 and 3.0 Hz points are not run when the crossing (1.576 Hz)
+    is below 2.0 Hz; the bracket, the frequency and the refinement points are the same."""
+    calls = []
+
+    def counted(f):
+        calls.append(f)
+        return response(f)
+
+    whole = critical_frequency(response, F_MIN, F_MAX, THR, coarse_hz=COARSE)
+    batched = critical_frequency(counted, F_MIN, F_MAX, THR, coarse_hz=COARSE, coarse_batch=5)
+    assert 2.5 not in calls and 3.0 not in calls
+    assert batched.evaluations == whole.evaluations - 2
+    assert (batched.critical_frequency_hz, batched.bracket_hz, batched.rounds) == (
+        whole.critical_frequency_hz, whole.bracket_hz, whole.rounds)
+    assert set(batched.sweep) == {p for p in whole.sweep if p[0] not in (2.5, 3.0)}
+
+
+def test_coarse_batches_continue_until_a_crossing():
+    """A crossing above 2.0 Hz is still found, after the second batch."""
+    late = lambda f: THR + (f - 2.7)                     # noqa: E731
+    whole = critical_frequency(late, F_MIN, F_MAX, THR, coarse_hz=COARSE)
+    batched = critical_frequency(late, F_MIN, F_MAX, THR, coarse_hz=COARSE, coarse_batch=5)
+    assert batched == whole and batched.critical_frequency_hz == pytest.approx(2.7, abs=TOL)
+    never = critical_frequency(lambda f: 0.0, F_MIN, F_MAX, THR, coarse_hz=COARSE,
+                               coarse_batch=5)
+    assert never.status == "none_below_max" and never.evaluations == len(COARSE)
+
+
 def test_todict_is_plain():
     res = critical_frequency(ramp, F_MIN, F_MAX, THR)
     assert isinstance(res, Search)
@@ -228,6 +261,7 @@ def test_response_errors_propagate_and_nan_is_rejected():
     (dict(spacing="cubic"), "spacing"),
     (dict(spacing="log", f_min_hz=0.0), "f_min_hz"),
     (dict(points_per_round=0), "points_per_round"),
+    (dict(coarse_batch=0), "coarse_batch"),
 ])
 def test_bad_inputs_name_the_argument(kw, name):
     args = dict(response=ramp, f_min_hz=F_MIN, f_max_hz=F_MAX, threshold=THR)

@@ -125,7 +125,7 @@ def critical_frequency(response, f_min_hz, f_max_hz, threshold, *,
                        coarse_points=DEFAULT_COARSE_POINTS, tolerance_hz=DEFAULT_TOLERANCE_HZ,
                        executor=None, spacing="linear",
                        points_per_round=DEFAULT_POINTS_PER_ROUND, value=float,
-                       coarse_hz=None):
+                       coarse_hz=None, coarse_batch=None):
     """Lowest frequency in [f_min_hz, f_max_hz] whose response exceeds ``threshold``.
 
     response: callable, response(frequency_hz: float) -> float, the response at that
@@ -145,11 +145,15 @@ def critical_frequency(response, f_min_hz, f_max_hz, threshold, *,
     coarse_hz: explicit coarse-sweep frequencies [Hz] (sorted, within the range, both ends
         included), replacing ``coarse_points`` and ``spacing``; e.g. frequencies whose
         traces are wanted anyway
+    coarse_batch: evaluate the coarse sweep in batches of this many points, lowest first,
+        and stop the sweep after the first batch with a point above the threshold (the
+        points above it cannot change the lowest crossing); None = one batch of all
     value: maps what ``response`` returns to the number compared with the threshold
         (default ``float``); the returned objects themselves are kept in ``Search.runs``,
         so an expensive run's other outputs are not lost.
 
-    Method: (1) the coarse sweep, one batch; (2) if the first coarse point is already
+    Method: (1) the coarse sweep, one batch (or batches of ``coarse_batch``, stopping at
+    the first with a point above); (2) if the first coarse point is already
     above, status "above_at_min" (critical <= f_min, no value invented); if none is above,
     status "none_below_max", message "none below {f_max} Hz"; (3) otherwise the bracket is
     (the coarse point before the first one above, that one) and each round replaces it by
@@ -170,7 +174,7 @@ def critical_frequency(response, f_min_hz, f_max_hz, threshold, *,
     Returns :class:`Search`. Raises ValueError naming the argument for a response that is
     not callable or returns a non-finite value, a bad range, a non-finite threshold,
     coarse_points < 2, tolerance_hz not > 0, an executor without ``map``, an unknown
-    spacing or points_per_round < 1.
+    spacing, points_per_round < 1 or coarse_batch < 1.
     """
     if not callable(response):
         raise ValueError(f"response must be callable, got {type(response).__name__}")
@@ -193,6 +197,7 @@ def critical_frequency(response, f_min_hz, f_max_hz, threshold, *,
     if spacing == "log" and not f_lo > 0:
         raise ValueError(f"f_min_hz must be > 0 for log spacing, got {f_min_hz!r}")
     k = _count("points_per_round", points_per_round, 1)
+    batch = None if coarse_batch is None else _count("coarse_batch", coarse_batch, 1)
 
     if coarse_hz is not None:
         coarse = np.array([_number("coarse_hz", f) for f in coarse_hz])
@@ -206,7 +211,13 @@ def critical_frequency(response, f_min_hz, f_max_hz, threshold, *,
         coarse = np.geomspace(f_lo, f_hi, n_coarse)
     coarse[0], coarse[-1] = f_lo, f_hi
     runs = {}
-    values = _evaluate(response, coarse, executor, value, runs)
+    values = []
+    for start in range(0, coarse.size, batch or coarse.size):
+        values += _evaluate(response, coarse[start:start + (batch or coarse.size)], executor,
+                            value, runs)
+        if any(v > thr for v in values):
+            break
+    coarse = coarse[:len(values)]
     points = dict(zip((float(f) for f in coarse), values))
 
     def result(found, status, critical, bracket, message, rounds):

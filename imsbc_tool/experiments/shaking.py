@@ -209,6 +209,10 @@ def critical_frequency_search(material, fidelity, axis, amplitude_m=0.10, fill_f
     exceeds ``threshold_d`` [d]: a coarse sweep in parallel, then bisection (see
     :func:`.frequency_search.critical_frequency`). Returns (Search, {f: ShakeRun})."""
     from .frequency_search import critical_frequency
+    # the default sweep runs the seed's frequencies first and 2.5 and 3.0 Hz only when
+    # nothing crossed below 2 Hz (they cannot move the lowest crossing)
+    default_coarse = (COARSE_HZ if coarse_hz is None and (f_min_hz, f_max_hz) == (
+        DEFAULT_F_MIN_HZ, DEFAULT_F_MAX_HZ) else None)
     if axis not in DEFAULT_THRESHOLD_D:
         raise ValueError(f"axis = {axis!r}: must be 'sway' or 'heave'")
     thr = DEFAULT_THRESHOLD_D[axis] if threshold_d is None else float(threshold_d)
@@ -221,8 +225,8 @@ def critical_frequency_search(material, fidelity, axis, amplitude_m=0.10, fill_f
                  packing, checkpoints),
         f_min_hz, f_max_hz, thr, tolerance_hz=tolerance_hz, executor=executor,
         points_per_round=points_per_round, value=_component(axis),
-        coarse_hz=COARSE_HZ if coarse_hz is None and (f_min_hz, f_max_hz) == (
-            DEFAULT_F_MIN_HZ, DEFAULT_F_MAX_HZ) else coarse_hz)
+        coarse_hz=default_coarse if coarse_hz is None else coarse_hz,
+        coarse_batch=len(SEED_FIGURE_FREQUENCIES_HZ) if default_coarse else None)
     return search, dict(search.runs)
 
 
