@@ -160,14 +160,16 @@ def _trade_text(trade, out, page):
     ref = trade["reference"]
     lines = [f"{trade['material']['name']}: reference {ref['label']} ({ref['runtime_s']:.0f} s)",
              f"  {'row':<28}{'runtime s':>10}{'speedup':>9}{'angle':>8}{'err deg':>9}"
-             f"{'+-se':>6}{'sway Hz':>9}{'err':>7}{'heave Hz':>9}{'err':>7}"]
+             f"{'+-se':>6}{'sway Hz':>9}{'err':>7}{'+-res':>6}{'heave Hz':>9}{'err':>7}"
+             f"{'+-res':>6}"]
     for r in trade["rows"]:
         lines.append(
             f"  {r['label']:<28}{r['runtime_s']:>10.0f}{f(r['speedup'], '.1f'):>9}"
             f"{f(r['angle_of_repose_deg'], '.2f'):>8}{f(r['error_angle_deg'], '+.2f'):>9}"
             f"{f(r['error_angle_se_deg'], '.2f'):>6}{f(r['sway_critical_frequency_hz'], '.3f'):>9}"
-            f"{f(r['error_sway_rel'], '+.1%'):>7}{f(r['heave_critical_frequency_hz'], '.3f'):>9}"
-            f"{f(r['error_heave_rel'], '+.1%'):>7}")
+            f"{f(r['error_sway_rel'], '+.1%'):>7}{f(r.get('error_sway_resolution_rel'), '.1%'):>6}"
+            f"{f(r['heave_critical_frequency_hz'], '.3f'):>9}"
+            f"{f(r['error_heave_rel'], '+.1%'):>7}{f(r.get('error_heave_resolution_rel'), '.1%'):>6}")
     lines.append(f"  trade.json, {page.name} and the rows' results in {out}")
     return "\n".join(lines)
 

@@ -15,7 +15,8 @@ GLASS = "materials/glass_beads.yaml"
 
 class StandIn:
     """assess() whose angle is 20 + 100 * overlap_bound deg and whose frequencies are
-    1 Hz * (1 + overlap_bound); runtime 1 / overlap_bound s. Counts its calls."""
+    1 Hz * (1 + overlap_bound), each in a bracket 0.02 Hz wide; runtime 1 / overlap_bound
+    s. Counts its calls."""
 
     def __init__(self):
         self.calls = []
@@ -29,7 +30,8 @@ class StandIn:
                         "fillings": [{}] * 4, "particles": 100}}
         for axis in ("sway", "heave"):
             if axis in tests:
-                res[axis] = {"critical_frequency_hz": 1.0 + ob}
+                res[axis] = {"critical_frequency_hz": 1.0 + ob,
+                             "bracket_hz": [1.0 + ob - 0.01, 1.0 + ob + 0.01]}
         return res, Outputs()
 
 
@@ -53,6 +55,8 @@ def test_rows_and_differences(tmp_path, stand_in):
     assert q["preset"] == "quick" and "knob" not in q
     assert q["error_angle_deg"] == pytest.approx(100 * (0.008 - ref_ob))
     assert q["error_sway_rel"] == pytest.approx((1.008) / (1.002) - 1)
+    # resolution: half of each 0.02 Hz bracket, summed, relative to the reference's 1.002 Hz
+    assert q["error_sway_resolution_rel"] == pytest.approx(0.02 / 1.002)
     assert q["speedup"] == pytest.approx((1 / ref_ob) / (1 / 0.008))
     assert q["error_angle_se_deg"] == pytest.approx((2 * 0.25 / 4) ** 0.5)
     k = rows["overlap_bound=0.004"]

@@ -143,8 +143,12 @@ def _numbers(results):
            "particles": tilt.get("particles"),
            "runtime_s": results["runtime_s"]}
     for axis in ("sway", "heave"):
-        out[f"{axis}_critical_frequency_hz"] = (results.get(axis) or {}).get(
-            "critical_frequency_hz")
+        section = results.get(axis) or {}
+        out[f"{axis}_critical_frequency_hz"] = section.get("critical_frequency_hz")
+        bracket = section.get("bracket_hz") or (None, None)
+        out[f"{axis}_half_bracket_hz"] = (0.5 * (bracket[1] - bracket[0]) if None not in
+                                          bracket and out[f"{axis}_critical_frequency_hz"]
+                                          is not None else None)
     return out
 
 
@@ -179,6 +183,11 @@ def _errors(row, ref):
     for axis in ("sway", "heave"):
         f, g = row[f"{axis}_critical_frequency_hz"], ref[f"{axis}_critical_frequency_hz"]
         out[f"error_{axis}_rel"] = None if f is None or g is None else f / g - 1.0
+        # each frequency is its final bracket's midpoint, within half the bracket of the
+        # crossing: a difference below the sum of both half-widths is not resolved
+        w = [n.get(f"{axis}_half_bracket_hz") for n in (row, ref)]
+        out[f"error_{axis}_resolution_rel"] = (None if f is None or g is None or None in w
+                                               else (w[0] + w[1]) / g)
     out["speedup"] = ref["runtime_s"] / row["runtime_s"] if row["runtime_s"] > 0 else None
     return out
 

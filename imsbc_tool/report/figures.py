@@ -198,9 +198,15 @@ def restitution(results, folder, name="fig_restitution.png"):
     return _save(fig, Path(folder) / name)
 
 
+BARS = {"error_angle_deg": "error_angle_se_deg",             # standard error [deg]
+        "error_sway_rel": "error_sway_resolution_rel",         # both half-brackets [-]
+        "error_heave_rel": "error_heave_resolution_rel"}
+
+
 def trade_errors(trade, folder, name="fig_trade.png"):
     """|difference from the reference| against runtime (log time axis): the angle [deg] and
-    the critical frequencies [%], one point per row, labelled."""
+    the critical frequencies [%], one point per row, labelled; bars: the angle's standard
+    error and the frequencies' resolution (the sum of both runs' half-brackets)."""
     rows = trade.get("rows") or []
     panels = [("error_angle_deg", "angle of repose: |error| [deg]", 1.0),
               ("error_sway_rel", "sway f_c: |error| [%]", 100.0),
@@ -216,8 +222,9 @@ def trade_errors(trade, folder, name="fig_trade.png"):
                 continue
             err = abs(r[key]) * factor
             ax.semilogx([r["runtime_s"]], [err], "o", ms=6)
-            if key == "error_angle_deg" and r.get("error_angle_se_deg") is not None:
-                ax.errorbar([r["runtime_s"]], [err], yerr=[r["error_angle_se_deg"]],
+            bar = r.get(BARS[key])
+            if bar is not None:
+                ax.errorbar([r["runtime_s"]], [err], yerr=[bar * factor],
                             color="0.5", capsize=3, lw=0.8)
             ax.annotate(r["label"], (r["runtime_s"], err), textcoords="offset points",
                         xytext=(5, 4), fontsize=7)
