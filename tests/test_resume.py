@@ -3,14 +3,16 @@ fillings and shaking runs are kept as checkpoints and read back by --resume; a c
 input never reuses them."""
 import dataclasses
 import json
+import pickle
 from concurrent.futures import ThreadPoolExecutor
 
+import numpy as np
 import pytest
 
 from imsbc_tool import cli
 from imsbc_tool.experiments import shaking, tilting_box
 from imsbc_tool.experiments.assessment import assess
-from imsbc_tool.experiments.checkpoint import Checkpoints
+from imsbc_tool.experiments.checkpoint import Checkpoints, Partial
 from imsbc_tool.fidelity import get_preset
 from imsbc_tool.material import load_material
 
@@ -100,3 +102,66 @@ def test_cli_removes_checkpoints_after_a_complete_run(tmp_path):
                             "--rate-deg-per-s", "10", "--out", str(out)]) == 0
     assert not (out / cli.CHECKPOINT_FOLDER).exists()
     assert json.loads((out / "results.json").read_text())["interrupted"] is False
+
+
+class _Store:
+    """A Partial stand-in that keeps the pickled state in memory and raises
+    KeyboardInterrupt (as Ctrl-C would) right after its ``stop_after``-th save."""
+
+    def __init__(self, stop_after=None):
+        self.blob, self.saves, self.stop_after = None, 0, stop_after
+
+    def load(self):
+        return None if self.blob is None else pickle.loads(self.blob)
+
+    def save(self, state):
+        self.blob = pickle.dumps(state)
+        self.saves += 1
+        if self.saves == self.stop_after:
+            raise KeyboardInterrupt
+
+    def variant(self, name):
+        return _Store()
+
+
+def _same_filling(a, b):
+    assert (a.onset_angle_deg, a.residual_angle_deg, a.particles, a.removed_particles) == (
+        b.onset_angle_deg, b.residual_angle_deg, b.particles, b.removed_particles)
+    for key in a.trace:
+        assert np.array_equal(a.trace[key], b.trace[key]), key
+    for key in a.snapshots:
+        assert np.array_equal(a.snapshots[key], b.snapshots[key]), key
+
+
+@pytest.mark.physics
+def test_interrupted_filling_continues_from_its_last_save(monkeypatch):
+    """A filling interrupted part-way through the tilt continues from its saved state and
+    ends exactly where the uninterrupted filling ends (same trace, onset and snapshots)."""
+    m = load_material(GLASS)
+    whole = tilting_box.run_filling(m, SMALL, 5.0, seed=2)
+    monkeypatch.setattr(tilting_box, "PARTIAL_EVERY_S", 0.0)     # save at every check
+    store = _Store(stop_after=6)                                 # the fill, then 5 checks
+    with pytest.raises(KeyboardInterrupt):
+        tilting_box.run_filling(m, SMALL, 5.0, seed=2, partial=store)
+    state = store.load()
+    assert 0.0 < state["sim"].t < whole.trace["time_s"][-1]
+    store.stop_after = None
+
+    def no_fill(*args, **kwargs):
+        raise AssertionError("the box was filled again")
+    monkeypatch.setattr(tilting_box, "fill_box", no_fill)
+    resumed = tilting_box.run_filling(m, SMALL, 5.0, seed=2, partial=store)
+    assert resumed.onset_angle_deg is not None
+    _same_filling(whole, resumed)
+
+
+def test_partial_state_round_trips_only_when_resuming(tmp_path):
+    key = {"seed": 1}
+    Partial(Checkpoints(str(tmp_path)), "tiltpart", key).save({"t": 2.5})
+    assert Partial(Checkpoints(str(tmp_path)), "tiltpart", key).load() is None
+    resumed = Partial(Checkpoints(str(tmp_path), resume=True), "tiltpart", key)
+    assert resumed.load() == {"t": 2.5}
+    assert resumed.variant("repeat").load() is None
+    assert Partial(Checkpoints(str(tmp_path), resume=True), "tiltpart", {"seed": 2}).load() is None
+    resumed.discard()
+    assert resumed.load() is None and not list(tmp_path.glob("tiltpart_*.pkl"))

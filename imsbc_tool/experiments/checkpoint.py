@@ -83,3 +83,26 @@ class Checkpoints:
             folder.rmdir()
         except OSError:
             pass
+
+
+@dataclasses.dataclass(frozen=True)
+class Partial:
+    """The intermediate state of one running task (a tilt filling part-way through), kept
+    in a checkpoint folder under ``kind`` and ``key`` so that an interrupted task continues
+    from its last save instead of from the start. ``load`` returns None unless resuming."""
+    checkpoints: Checkpoints
+    kind: str
+    key: dict
+
+    def load(self):
+        return self.checkpoints.load(self.kind, self.key)
+
+    def save(self, state):
+        self.checkpoints.save(self.kind, self.key, state)
+
+    def variant(self, name):
+        """Another state of the same task (e.g. its repeat at the test rate)."""
+        return Partial(self.checkpoints, self.kind, {**self.key, "variant": name})
+
+    def discard(self):
+        self.checkpoints._path(self.kind, self.key).unlink(missing_ok=True)

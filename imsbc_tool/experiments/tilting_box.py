@@ -36,6 +36,7 @@ CHECK_EVERY_DEG = 0.25        # run the onset detector on the trace this often
 DOMAIN_MARGIN_D = 4.0         # simulated region around the box, in diameters
 PRETILT_MARGIN_DEG = 1.0      # an onset this close to the end of the fast approach repeats
                               # the filling at the test rate throughout
+PARTIAL_EVERY_S = 60.0        # a filling's state is checkpointed this often [s of computing]
 
 
 @dataclass(frozen=True)
@@ -126,11 +127,17 @@ def _snapshots(frames, onset_angle_deg, radii_m, walls):
             "wall_radii_m": np.asarray(walls.particle_radii_m, np.float32)}
 
 
-def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_frames=False):
+def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_frames=False,
+                partial=None):
     """Fill, settle and tilt one box; returns a :class:`Filling`. Runs in a worker process
     (arguments are plain, picklable values). The particles are captured every
     CHECK_EVERY_DEG of tilt; the start, onset and final captures are returned as
-    ``snapshots``, and with ``keep_frames`` every capture (with forces) as ``frames``."""
+    ``snapshots``, and with ``keep_frames`` every capture (with forces) as ``frames``.
+
+    ``partial``: a :class:`.checkpoint.Partial`; the whole state (packing, simulation,
+    trace, captures) is saved there after the filling and then every PARTIAL_EVERY_S of
+    computing, and a saved state is continued from (the result is the same as without the
+    interruption: the run after a save is the same computation)."""
     t0 = time.perf_counter()
     d = material.diameter_m
     box = Box.regulatory(fidelity.box_scale, d)
@@ -141,21 +148,35 @@ def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_fra
     kw = dict(integrator=fidelity.integrator, dt_fraction=fidelity.dt_fraction,
               rayleigh_fraction=fidelity.rayleigh_fraction,
               overlap_max=fidelity.overlap_guard)
-    packing = fill_box(box, d, material.diameter_rel_std, cc.density_kg_per_m3, model, rng,
-                       **kw)
     pretilt = pretilt and _uses_pretilt(material, fidelity, rate_deg_per_s)
     tilt = _tilt_for(rate_deg_per_s, fidelity, pretilt)
     sim_walls = box.walls()
-    sim = Simulation(packing.positions_m, packing.radii_m, cc.density_kg_per_m3, model,
-                     sim_walls, domain_m=box.domain(DOMAIN_MARGIN_D * d),
-                     kinematics=tilt.kinematics(), escape="remove", **kw)
+    state = partial.load() if partial is not None else None
+    if state is None:
+        packing = fill_box(box, d, material.diameter_rel_std, cc.density_kg_per_m3, model,
+                           rng, **kw)
+        sim = Simulation(packing.positions_m, packing.radii_m, cc.density_kg_per_m3, model,
+                         sim_walls, domain_m=box.domain(DOMAIN_MARGIN_D * d),
+                         kinematics=tilt.kinematics(), escape="remove", **kw)
+        first = sim.observe()
+        rows = [(0.0, 0.0, first[O_COM_X], first[O_COM_Y], first[O_ACTIVE])]
+        next_check = CHECK_EVERY_DEG
+        onset = None
+        frames = [_frame(sim, 0.0, keep_frames)]
+        elapsed_s = 0.0
+    else:
+        packing, sim, rows, next_check, onset, frames, elapsed_s = (state[k] for k in (
+            "packing", "sim", "rows", "next_check", "onset", "frames", "elapsed_s"))
     max_rate = max(rate_deg_per_s, fidelity.pretilt_rate_deg_per_s if pretilt else 0.0)
     chunk = max(int(min(SAMPLE_DEG / max_rate, SAMPLE_MAX_S) / sim.dt), 1)
-    first = sim.observe()
-    rows = [(0.0, 0.0, first[O_COM_X], first[O_COM_Y], first[O_ACTIVE])]
-    next_check = CHECK_EVERY_DEG
-    onset = None
-    frames = [_frame(sim, 0.0, keep_frames)]
+
+    def save():
+        partial.save({"packing": packing, "sim": sim, "rows": rows, "next_check": next_check,
+                      "onset": onset, "frames": frames,
+                      "elapsed_s": elapsed_s + time.perf_counter() - t0})
+        return time.perf_counter()
+
+    saved_at = save() if partial is not None and state is None else time.perf_counter()
     while True:
         obs = sim.advance(chunk)
         angle = float(tilt.angle_deg_at(obs[O_TIME]))
@@ -169,6 +190,9 @@ def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_fra
                                        downslope=-1, criteria=OnsetCriteria())
             if onset.found and angle >= onset.onset_angle_deg + POST_ONSET_DEG:
                 break
+            if (partial is not None and not done
+                    and time.perf_counter() - saved_at >= PARTIAL_EVERY_S):
+                saved_at = save()
         if done:
             break
     tr = np.array(rows)
@@ -176,9 +200,10 @@ def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_fra
             and onset.onset_angle_deg <= fidelity.pretilt_until_deg + PRETILT_MARGIN_DEG):
         # slid during (or just after) the fast approach: repeat at the test rate throughout
         again = run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=False,
-                            keep_frames=keep_frames)
+                            keep_frames=keep_frames,
+                            partial=None if partial is None else partial.variant("repeat"))
         return Filling(**{**again.__dict__, "pretilt_repeated": True,
-                          "runtime_s": time.perf_counter() - t0})
+                          "runtime_s": elapsed_s + time.perf_counter() - t0})
     a = sim.active_mask
     residual = None
     if onset.found and a.sum() >= 10:
@@ -192,7 +217,7 @@ def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_fra
         seed=int(seed), particles=len(packing.radii_m),
         onset_angle_deg=onset_angle,
         residual_angle_deg=residual, removed_particles=int(sim.removed),
-        runtime_s=time.perf_counter() - t0, message=onset.message,
+        runtime_s=elapsed_s + time.perf_counter() - t0, message=onset.message,
         sensitivity=tuple((float(th), a_deg) for th, a_deg in onset.sensitivity),
         dt_s=sim.dt, pretilt_repeated=False,
         trace={"time_s": tr[:, 0], "angle_deg": tr[:, 1], "com_x_m": tr[:, 2],
@@ -257,11 +282,15 @@ class _Progress:
 
 def _filling_task(checkpoints, material, fidelity, rate_deg_per_s, seed, keep_frames):
     """run_filling through a checkpoint folder (a finished filling is read back)."""
-    from .checkpoint import material_key
+    from .checkpoint import Partial, material_key
     key = {"material": material_key(material), "fidelity": fidelity.todict(),
            "rate_deg_per_s": rate_deg_per_s, "seed": seed, "keep_frames": keep_frames}
-    return checkpoints.run("tilt", key, run_filling, material, fidelity, rate_deg_per_s, seed,
-                           keep_frames=keep_frames)
+    partial = Partial(checkpoints, "tiltpart", key)
+    value = checkpoints.run("tilt", key, run_filling, material, fidelity, rate_deg_per_s, seed,
+                            keep_frames=keep_frames, partial=partial)
+    partial.discard()
+    partial.variant("repeat").discard()
+    return value
 
 
 def tilting_box(material, fidelity, rate_deg_per_s=0.3, fillings=None, seed=0,
