@@ -46,13 +46,18 @@ class Fidelity:
 
 
 PRESETS = {
+    # No preset tilts fast before the expected onset: the trade study (reports/trade/
+    # glass_beads_fast_approach/) measured that a fast approach to 14 deg can step over a
+    # slide just below its end (glass, standard, seed 0: 18.7 deg with it, 13.3 deg at the
+    # test rate throughout; mean of 4 fillings 17.8 against 16.3), an unconservative bias.
+    # The knob stays (trade --vary pretilt_until_deg=...).
     "quick": Fidelity("quick", overlap_bound=0.008, dt_fraction=0.1, box_scale=0.16,
                       integrator="verlet", fillings=3, hw_implicit=True,
-                      pretilt_rate_deg_per_s=3.0, pretilt_until_deg=14.0,
+                      pretilt_rate_deg_per_s=0.0, pretilt_until_deg=0.0,
                       overlap_guard=0.05),
     "standard": Fidelity("standard", overlap_bound=0.005, dt_fraction=0.1, box_scale=0.32,
                          integrator="verlet", fillings=3, hw_implicit=True,
-                         pretilt_rate_deg_per_s=3.0, pretilt_until_deg=14.0,
+                         pretilt_rate_deg_per_s=0.0, pretilt_until_deg=0.0,
                          overlap_guard=0.02),
     # The finest setting this machine affords for a whole assessment (about 4x standard's
     # steps): 2.5x stiffer contacts, half the time step, the test rate throughout. The real
