@@ -47,6 +47,7 @@ def test_resume_reads_finished_fillings_back(tmp_path, monkeypatch):
     with ThreadPoolExecutor(2) as pool:
         first, _ = assess(m, executor=pool, checkpoints=Checkpoints(str(tmp_path)), **kw)
     assert len(list(tmp_path.glob("tilt_*.pkl"))) == 2
+    assert not list(tmp_path.glob("tiltpart_*.pkl"))      # a finished filling's state is gone
 
     def no_more(*args, **kwargs):
         raise AssertionError("a finished filling was computed again")
