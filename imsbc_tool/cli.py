@@ -7,6 +7,7 @@ message says what failed and what to change).
 import argparse
 import json
 import math
+import os
 import signal
 import sys
 import threading
@@ -114,12 +115,22 @@ def _cmd_classify(args):
 
 
 def _cmd_report(args):
-    from .report.html import render_from_file
-    try:
-        path = render_from_file(args.results)
-    except (OSError, json.JSONDecodeError, KeyError) as exc:
-        raise ValueError(f"{args.results}: not a readable results.json ({exc})") from None
-    print(f"report: {path}")
+    from .report.html import render_batch_index, render_from_file
+    entries = []
+    for name in args.results:
+        try:
+            path = render_from_file(name)
+            results = json.loads(Path(name).read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError, KeyError) as exc:
+            raise ValueError(f"{name}: not a readable results.json ({exc})") from None
+        print(f"report: {path}")
+        entries.append({"file": results["material"].get("file", name), "results": results,
+                        "folder": Path(name).resolve().parent, "error": None})
+    if len(entries) > 1:
+        base = Path(os.path.commonpath([e["folder"] for e in entries]))
+        for e in entries:
+            e["folder"] = os.path.relpath(e["folder"], base)
+        print(f"index: {render_batch_index(entries, base)}")
     return EXIT_OK
 
 
@@ -222,7 +233,10 @@ def build_parser():
     g.set_defaults(run=_cmd_classify)
 
     rp = sub.add_parser("report", help="re-render index.html from a saved results.json")
-    rp.add_argument("results", help="path of a results.json written by assess")
+    rp.add_argument("results", nargs="+",
+                    help="path of a results.json written by assess; with several (e.g. "
+                         "reports/*/results.json), also the index page of all of them in "
+                         "their common folder")
     rp.set_defaults(run=_cmd_report)
 
     from .experiments.assessment import AVAILABLE_TESTS

@@ -201,6 +201,20 @@ def test_report_command_rerenders(tmp_path, capsys):
     assert cli.main(["report", str(tmp_path / "missing.json")]) == 2
 
 
+def test_report_command_with_several_results_writes_the_index(tmp_path, capsys):
+    for stem, name in (("a", "Material A"), ("b", "Material <B>")):
+        (tmp_path / stem).mkdir()
+        r = json.loads(json.dumps(RESULTS))
+        r["material"]["name"] = name
+        (tmp_path / stem / "results.json").write_text(json.dumps(r))
+    assert cli.main(["report", str(tmp_path / "a" / "results.json"),
+                     str(tmp_path / "b" / "results.json")]) == 0
+    index = (tmp_path / "index.html").read_text()
+    assert 'href="a/index.html"' in index and 'href="b/index.html"' in index
+    assert "Material &lt;B&gt;" in index and "Material <B>" not in index
+    assert (tmp_path / "a" / "index.html").exists() and (tmp_path / "b" / "index.html").exists()
+
+
 def test_report_includes_a_trade_study_of_the_same_material(tmp_path):
     trade = {"schema": "imsbc-tool/trade/1", "material": {"name": "x", "file": "m.yaml",
                                                           "sha256": RESULTS["material"]["sha256"]},

@@ -135,7 +135,7 @@ def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_fra
     ``snapshots``, and with ``keep_frames`` every capture (with forces) as ``frames``.
 
     ``partial``: a :class:`.checkpoint.Partial`; the whole state (packing, simulation,
-    trace, captures) is saved there after the filling and then every PARTIAL_EVERY_S of
+    trace, captures) is saved there once the box is filled, then every PARTIAL_EVERY_S of
     computing, and a saved state is continued from (the result is the same as without the
     interruption: the run after a save is the same computation)."""
     t0 = time.perf_counter()
