@@ -121,10 +121,11 @@ def _cmd_report(args):
         try:
             path = render_from_file(name)
             results = json.loads(Path(name).read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError, KeyError) as exc:
+            material_file = results["material"].get("file", name)
+        except (OSError, json.JSONDecodeError, KeyError, AttributeError) as exc:
             raise ValueError(f"{name}: not a readable results.json ({exc})") from None
         print(f"report: {path}")
-        entries.append({"file": results["material"].get("file", name), "results": results,
+        entries.append({"file": material_file, "results": results,
                         "folder": Path(name).resolve().parent, "error": None})
     if len(entries) > 1:
         base = Path(os.path.commonpath([e["folder"] for e in entries]))
