@@ -134,6 +134,31 @@ def test_every_command_rejects_every_malformed_file(tmp_path, capsys, command, k
 
 
 @pytest.mark.physics
+def test_sigterm_to_the_main_process_does_not_wait_for_a_long_filling(tmp_path):
+    """SIGTERM to the main process alone, while a worker runs a slow filling (0.1 deg/s:
+    over a minute): after the grace period (shortened to 1 s here) the workers are ended,
+    so the run exits 130 within seconds instead of finishing the filling."""
+    import os
+    import signal
+    out = tmp_path / "o"
+    proc = subprocess.Popen([sys.executable, "-c",
+                             "import sys; import imsbc_tool.experiments.assessment as a; "
+                             "a.INTERRUPT_WAIT_S = 1.0; from imsbc_tool.cli import assess_main; "
+                             "sys.exit(assess_main(sys.argv[1:]))",
+                             GLASS, "--tests", "tilt", "--fidelity", "quick", "--fillings", "1",
+                             "--rate-deg-per-s", "0.1", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    time.sleep(8.0)
+    os.kill(proc.pid, signal.SIGTERM)
+    t0 = time.monotonic()
+    stdout, stderr = proc.communicate(timeout=240)
+    waited = time.monotonic() - t0
+    assert proc.returncode == 130, stderr
+    assert waited < 20.0, f"the run went on for {waited:.0f} s after SIGTERM"
+    assert json.loads((out / "results.json").read_text())["interrupted"] is True
+
+
 def test_sigterm_stops_assess_like_ctrl_c(tmp_path):
     """SIGTERM to the run's process group (how a scheduler or a timeout stops a job) during
     a run: exit 130, and results.json is written and marked interrupted, with a message

@@ -135,6 +135,17 @@ def _started_pool(workers):
     return pool
 
 
+def _stop_workers(processes):
+    """End the pool's worker processes. After an interrupt a worker would otherwise finish
+    the task it is running (a Ctrl-C that reaches the workers only fails their current
+    task; they then take the next one already queued), which for a sand filling is a
+    quarter of an hour; what it had computed is in its checkpoint, at most PARTIAL_EVERY_S
+    old. (ProcessPoolExecutor has no public way to do this before Python 3.14.)"""
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+
+
 def _timed(fn, *args, **kwargs):
     t0 = time.perf_counter()
     return fn(*args, **kwargs), time.perf_counter() - t0
@@ -204,6 +215,8 @@ def assess(material, tests=AVAILABLE_TESTS, fidelity="standard", rate_deg_per_s=
     workers = jobs or os.cpu_count() or 1
     own = executor is None
     pool = _started_pool(workers) if own else executor
+    # the worker processes, kept here: the pool forgets them at shutdown(wait=False)
+    workers_of_pool = list((getattr(pool, "_processes", None) or {}).values()) if own else []
     drivers = ThreadPoolExecutor(max_workers=3, thread_name_prefix="assess")
     jobs_by_test = {}
     if "tilt" in tests:
@@ -252,6 +265,8 @@ def assess(material, tests=AVAILABLE_TESTS, fidelity="standard", rate_deg_per_s=
                 except BaseException:  # noqa: BLE001 - cancelled or interrupted: lost
                     continue
                 _record(name, *value, results, out, keep_frames)
+            if own:
+                _stop_workers(workers_of_pool)
         drivers.shutdown(wait=True, cancel_futures=True)
         if own:
             pool.shutdown(wait=True, cancel_futures=True)
