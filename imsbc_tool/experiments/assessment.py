@@ -143,7 +143,10 @@ def _stop_workers(processes):
     old. (ProcessPoolExecutor has no public way to do this before Python 3.14.)"""
     for process in processes:
         if process.is_alive():
-            process.terminate()
+            # SIGKILL, not SIGTERM: a worker inherits the handler that turns SIGTERM into
+            # KeyboardInterrupt and would print a traceback; its files are written
+            # atomically, so nothing half-written is left behind
+            process.kill()
 
 
 def _timed(fn, *args, **kwargs):
