@@ -16,8 +16,10 @@ kernels:
   state, which is checked.
 - spin arrays without friction: a frictionless material needs no spins, torques or
   tangential springs. Measured with friction 0 (tangential law 'none', what the engine
-  does) against Cundall-Strack with friction 1e-9 (every spin array and spring kept, the
-  forces the same to 1e-9).
+  does) against Cundall-Strack with friction 1e-9 (every spin array and spring kept). The
+  flow after the slide is chaotic, so the two end in different but equivalent states:
+  their mass centres are printed; tests/test_shortcuts.py checks the equivalence on a bed
+  that does not flow.
 - wall grid built once: the box's wall particles never move in the container frame, so
   their cell grid is built once. Measured: the time to bin them, times the neighbour-list
   rebuilds of the tilt run, against the run's time.
@@ -30,7 +32,6 @@ kernels:
 
 Prints one line per case and a JSON summary.
 """
-import dataclasses
 import json
 import math
 import sys
@@ -39,15 +40,13 @@ import time
 import numba
 import numpy as np
 
-from imsbc_tool.engine import Simulation
 from imsbc_tool.engine import config as C
 from imsbc_tool.engine.kinematics import Kinematics
 from imsbc_tool.engine.neighbors import bin_walls
-from imsbc_tool.experiments.tilting_box import DOMAIN_MARGIN_D, _tilt_for
-from imsbc_tool.fidelity import get_preset, stiffness_scale_for
+from imsbc_tool.experiments.tilting_box import _tilt_for, box_scene, box_simulation
+from imsbc_tool.fidelity import get_preset
 from imsbc_tool.material import load_material
 from imsbc_tool.scenes import contact_model
-from imsbc_tool.scenes.box import Box
 from imsbc_tool.scenes.packing import fill_box
 
 
@@ -60,14 +59,6 @@ def _move_walls(ref, out, steps, dtheta):
         for k in range(ref.shape[0]):
             out[k, 0] = c * ref[k, 0] - s * ref[k, 1]
             out[k, 1] = s * ref[k, 0] + c * ref[k, 1]
-
-
-def _sim(packing, cc, model, box, kinematics, fid, d):
-    return Simulation(packing.positions_m, packing.radii_m, cc.density_kg_per_m3, model,
-                      box.walls(), domain_m=box.domain(DOMAIN_MARGIN_D * d),
-                      kinematics=kinematics, escape="remove", integrator=fid.integrator,
-                      dt_fraction=fid.dt_fraction, rayleigh_fraction=fid.rayleigh_fraction,
-                      overlap_max=fid.overlap_guard)
 
 
 REPEATS = 3       # each case is timed this often; the shortest time is reported
@@ -104,32 +95,29 @@ def main(path="materials/glass_beads.yaml", preset="quick", rate_deg_per_s="3",
     material = load_material(path)
     fid = get_preset(preset)
     d = material.diameter_m
-    box = Box.regulatory(fid.box_scale, d)
-    cc = material.contact_constants(stiffness_scale_for(material, fid.overlap_bound,
-                                                         box.height_m))
-    model = contact_model(cc, hw_implicit=fid.hw_implicit)
+    box, cc, model = box_scene(material, fid)
     packing = fill_box(box, d, material.diameter_rel_std, cc.density_kg_per_m3, model,
-                       np.random.default_rng(0), integrator=fid.integrator,
-                       dt_fraction=fid.dt_fraction, rayleigh_fraction=fid.rayleigh_fraction,
-                       overlap_max=fid.overlap_guard)
+                       np.random.default_rng(0), **fid.engine_options())
     n = packing.positions_m.shape[0]
-    tilt_motion = _tilt_for(rate, fid, pretilt=False)
-    tilt = tilt_motion.kinematics()
+    tilt = _tilt_for(rate, fid, pretilt=False).kinematics()
     rest = Kinematics.static()
-    probe = _sim(packing, cc, model, box, tilt, fid, d)
+
+    def sim_of(contact, kinematics):
+        return lambda: box_simulation(packing, cc, contact, box, kinematics, fid)
+
+    probe = sim_of(model, tilt)()
     steps = int(to_deg / rate / probe.dt)
     out = {"material": material.name, "preset": preset, "particles": n, "steps": steps,
            "rate_deg_per_s": rate, "to_deg": to_deg, "dt_s": probe.dt}
 
-    t_tilt, sim, rebuilds = _timed(lambda: _sim(packing, cc, model, box, tilt, fid, d), steps)
+    t_tilt, sim, rebuilds = _timed(sim_of(model, tilt), steps)
     out["tilt_s"] = t_tilt
     print(f"{material.name}, {preset}: {n} particles, {sim.wall_pos.shape[0]} wall particles, "
           f"{steps} steps (dt {sim.dt:.3g} s) of the tilt at {rate:g} deg/s to {to_deg:g} deg in "
           f"{t_tilt:.2f} s ({rebuilds} rebuilds, {sim.removed} particles removed)")
 
-    t_off, a, _ = _timed(lambda: _sim(packing, cc, model, box, rest, fid, d), steps)
-    t_on, b, _ = _timed(lambda: _sim(packing, cc, model, box, rest, fid, d), steps,
-                        force_rotating=True)
+    t_off, a, _ = _timed(sim_of(model, rest), steps)
+    t_on, b, _ = _timed(sim_of(model, rest), steps, force_rotating=True)
     same = bool(np.array_equal(a.pos, b.pos) and np.array_equal(a.vel, b.vel))
     out["rotation_terms"] = {"off_s": t_off, "on_s": t_on, "saved_fraction": 1 - t_off / t_on,
                              "same_state": same}
@@ -141,8 +129,8 @@ def main(path="materials/glass_beads.yaml", preset="quick", rate_deg_per_s="3",
         m1 = material.with_overrides(friction=1e-9, tangential="cundall_strack")
         models = [contact_model(m.contact_constants(cc.stiffness_scale),
                                 hw_implicit=fid.hw_implicit) for m in (m0, m1)]
-        t_none, s0, _ = _timed(lambda: _sim(packing, cc, models[0], box, tilt, fid, d), steps)
-        t_spin, s1, _ = _timed(lambda: _sim(packing, cc, models[1], box, tilt, fid, d), steps)
+        t_none, s0, _ = _timed(sim_of(models[0], tilt), steps)
+        t_spin, s1, _ = _timed(sim_of(models[1], tilt), steps)
         (c0, n0), (c1, n1) = _centre_d(s0, d), _centre_d(s1, d)
         out["spin_arrays"] = {"frictionless_s": t_none, "with_spin_s": t_spin,
                               "saved_fraction": 1 - t_none / t_spin,
@@ -182,7 +170,7 @@ def main(path="materials/glass_beads.yaml", preset="quick", rate_deg_per_s="3",
           f"({100 * t_move / t_tilt:.1f} % of the tilt run: the walls rotated every step and "
           f"re-binned at every rebuild); the rotation terms it pays instead cost {rot_cost:.2f} s "
           f"({100 * rot_cost / t_tilt:.1f} %)")
-    print(json.dumps(out, indent=1, default=lambda o: dataclasses.asdict(o)))
+    print(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

@@ -44,6 +44,11 @@ class Fidelity:
     def todict(self):
         return asdict(self)
 
+    def engine_options(self):
+        """This fidelity's engine settings, as keywords of Simulation and fill_box."""
+        return dict(integrator=self.integrator, dt_fraction=self.dt_fraction,
+                    rayleigh_fraction=self.rayleigh_fraction, overlap_max=self.overlap_guard)
+
 
 PRESETS = {
     # No preset tilts fast before the expected onset: the trade study (reports/trade/

@@ -11,10 +11,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from imsbc_tool.engine import Kinematics, Simulation
+from imsbc_tool.engine import Kinematics, Simulation, Walls
 from imsbc_tool.engine import config as C
 
-from test_kernels import MODELS, contact_model, dense_sim
+from test_kernels import DENSITY, MODELS, dense_sim
 
 STEPS = 3000
 
@@ -50,9 +50,10 @@ def test_frictionless_runs_without_spins_as_the_vanishing_friction_limit(tangent
     rng = np.random.default_rng(4)
     ref = dense_sim(rng, (tangential, False, False), 6, 5, kinematics=swaying())
     tiny = dataclasses.replace(ref.contact, friction=1e-12)
-    kept = Simulation(ref.pos0, ref.rad, 2500.0, tiny,
-                      walls=_walls_of(ref), kinematics=swaying(), dt_s=ref.dt, overlap_max=0.5,
-                      gravity_m_per_s2=ref.gravity)
+    walls = Walls(particle_positions_m=ref.wall_pos, particle_radii_m=ref.wall_rad,
+                  planes=ref.planes)
+    kept = Simulation(ref.pos0, ref.rad, DENSITY, tiny, walls=walls, kinematics=swaying(),
+                      dt_s=ref.dt, overlap_max=0.5, gravity_m_per_s2=ref.gravity)
     assert kept.has_spin
     free.advance(STEPS)
     kept.advance(STEPS)
@@ -61,9 +62,3 @@ def test_frictionless_runs_without_spins_as_the_vanishing_friction_limit(tangent
     # the same to round-off (1e-12 of the friction cap, and the order of the sums)
     assert np.abs(free.pos - kept.pos).max() < 1e-9 * np.abs(free.pos).max()
     assert np.abs(free.vel - kept.vel).max() < 1e-6 * np.abs(free.vel).max()
-
-
-def _walls_of(sim):
-    from imsbc_tool.engine import Walls
-    return Walls(particle_positions_m=sim.wall_pos, particle_radii_m=sim.wall_rad,
-                 planes=sim.planes)

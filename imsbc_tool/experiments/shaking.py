@@ -91,19 +91,16 @@ def fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale):
     model = contact_model(cc, hw_implicit=fidelity.hw_implicit)
     return fill_box(box, d, material.diameter_rel_std, cc.density_kg_per_m3, model,
                     np.random.default_rng(seed), strike_height_m=fill_fraction * box.height_m,
-                    integrator=fidelity.integrator, dt_fraction=fidelity.dt_fraction,
-                    rayleigh_fraction=fidelity.rayleigh_fraction,
-                    overlap_max=fidelity.overlap_guard)
+                    **fidelity.engine_options())
 
 
 def _tank_simulation(packing, cc, model, box, kinematics, fidelity):
     """The closed tank's Simulation of a settled ``packing``, shaken by ``kinematics``."""
     return Simulation(packing.positions_m, packing.radii_m, cc.density_kg_per_m3, model,
                       box.walls(), domain_m=box.domain(DOMAIN_MARGIN_D * cc.diameter_m),
-                      kinematics=kinematics, escape="error", integrator=fidelity.integrator,
-                      dt_fraction=fidelity.dt_fraction,
-                      rayleigh_fraction=fidelity.rayleigh_fraction,
-                      overlap_max=max(fidelity.overlap_guard, SHAKE_OVERLAP_GUARD))
+                      kinematics=kinematics, escape="error",
+                      **{**fidelity.engine_options(),
+                         "overlap_max": max(fidelity.overlap_guard, SHAKE_OVERLAP_GUARD)})
 
 
 def shake(material, fidelity, axis, frequency_hz, amplitude_m=0.10, fill_fraction=0.5, seed=0,

@@ -127,6 +127,23 @@ def _snapshots(frames, onset_angle_deg, radii_m, walls):
             "wall_radii_m": np.asarray(walls.particle_radii_m, np.float32)}
 
 
+def box_scene(material, fidelity):
+    """(Box, ContactConstants, engine ContactModel) of the tilting box at ``fidelity``: the
+    box scaled from the regulatory one, the contacts softened only as far as its bed needs."""
+    box = Box.regulatory(fidelity.box_scale, material.diameter_m)
+    cc = material.contact_constants(stiffness_scale_for(material, fidelity.overlap_bound,
+                                                        box.height_m))
+    return box, cc, contact_model(cc, hw_implicit=fidelity.hw_implicit)
+
+
+def box_simulation(packing, cc, model, box, kinematics, fidelity):
+    """The tilting box's Simulation of a filled ``packing``, moved by ``kinematics`` (open
+    top: particles that leave the box are removed)."""
+    return Simulation(packing.positions_m, packing.radii_m, cc.density_kg_per_m3, model,
+                      box.walls(), domain_m=box.domain(DOMAIN_MARGIN_D * cc.diameter_m),
+                      kinematics=kinematics, escape="remove", **fidelity.engine_options())
+
+
 def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_frames=False,
                 partial=None):
     """Fill, settle and tilt one box; returns a :class:`Filling`. Runs in a worker process
@@ -140,24 +157,16 @@ def run_filling(material, fidelity, rate_deg_per_s, seed, pretilt=True, keep_fra
     interruption: the run after a save is the same computation)."""
     t0 = time.perf_counter()
     d = material.diameter_m
-    box = Box.regulatory(fidelity.box_scale, d)
-    scale = stiffness_scale_for(material, fidelity.overlap_bound, box.height_m)
-    cc = material.contact_constants(scale)
-    model = contact_model(cc, hw_implicit=fidelity.hw_implicit)
-    rng = np.random.default_rng(seed)
-    kw = dict(integrator=fidelity.integrator, dt_fraction=fidelity.dt_fraction,
-              rayleigh_fraction=fidelity.rayleigh_fraction,
-              overlap_max=fidelity.overlap_guard)
+    box, cc, model = box_scene(material, fidelity)
     pretilt = pretilt and _uses_pretilt(material, fidelity, rate_deg_per_s)
     tilt = _tilt_for(rate_deg_per_s, fidelity, pretilt)
     sim_walls = box.walls()
     state = partial.load() if partial is not None else None
     if state is None:
-        packing = fill_box(box, d, material.diameter_rel_std, cc.density_kg_per_m3, model,
-                           rng, **kw)
-        sim = Simulation(packing.positions_m, packing.radii_m, cc.density_kg_per_m3, model,
-                         sim_walls, domain_m=box.domain(DOMAIN_MARGIN_D * d),
-                         kinematics=tilt.kinematics(), escape="remove", **kw)
+        packing = fill_box(box, d, material.diameter_rel_std,
+                           cc.density_kg_per_m3, model, np.random.default_rng(seed),
+                           **fidelity.engine_options())
+        sim = box_simulation(packing, cc, model, box, tilt.kinematics(), fidelity)
         first = sim.observe()
         rows = [(0.0, 0.0, first[O_COM_X], first[O_COM_Y], first[O_ACTIVE])]
         next_check = CHECK_EVERY_DEG
