@@ -115,12 +115,12 @@ def _cmd_classify(args):
 
 
 def _cmd_report(args):
-    from .report.html import render_batch_index, render_from_file
+    from .report.html import render_batch_index, render_report
     entries = []
     for name in args.results:
         try:
-            path = render_from_file(name)
             results = json.loads(Path(name).read_text(encoding="utf-8"))
+            path = render_report(results, Path(name).parent)
             material_file = results["material"].get("file", name)
         except (OSError, json.JSONDecodeError, KeyError, AttributeError) as exc:
             raise ValueError(f"{name}: not a readable results.json ({exc})") from None

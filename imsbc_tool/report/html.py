@@ -83,9 +83,3 @@ def render_batch_index(entries, folder):
     path = Path(folder) / "index.html"
     write_atomic(path, html)
     return path
-
-
-def render_from_file(results_json):
-    """Re-render the report next to a saved results.json, running nothing."""
-    path = Path(results_json)
-    return render_report(json.loads(path.read_text(encoding="utf-8")), path.parent)
