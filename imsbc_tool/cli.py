@@ -851,22 +851,28 @@ def _assess_one(args, material_path, out, tests, ex):
 
 
 def _assess_fidelity(args):
-    """--fidelity, --dimension, --depth-d and --side-walls: the preset's name in 2D, the
-    preset as a periodic slab or a box with side walls in 3D; ValueError naming the flag
-    for a combination that is refused."""
+    """--fidelity, --box-length-d, --dimension, --depth-d and --side-walls: the preset's
+    name in 2D (or the preset with another box length), the preset as a periodic slab or a
+    box with side walls in 3D; ValueError naming the flag for a combination that is
+    refused."""
+    import dataclasses
     from .fidelity import get_preset
+    box_d = getattr(args, "box_length_d", None)
+    base = (get_preset(args.fidelity) if box_d is None
+            else dataclasses.replace(get_preset(args.fidelity), box_length_d=box_d,
+                                     box_scale=None))
     if args.dimension == 2:
         if args.depth_d is not None:
             raise ValueError(f"--depth-d {args.depth_d:g}: a depth needs --dimension 3")
         if args.side_walls:
             raise ValueError("--side-walls: side walls close a 3D box's depth; they need "
                              "--dimension 3 (the 2D plane has no depth)")
-        return args.fidelity
+        return args.fidelity if box_d is None else base
     if args.vtk or args.animate:
         raise ValueError("--dimension 3: --vtk and --animate draw the 2D plane only; "
                          "leave them out (the report's snapshots show the slab's front view)")
     try:
-        return get_preset(args.fidelity).in_3d(args.depth_d, side_walls=args.side_walls)
+        return base.in_3d(args.depth_d, side_walls=args.side_walls)
     except ValueError as exc:
         raise ValueError(f"--depth-d: {exc}") from None
 
@@ -971,6 +977,10 @@ def assess_main(argv=None):
                    help="comma-separated tests to run (default: all: "
                         f"{', '.join(AVAILABLE_TESTS)})")
     p.add_argument("--fidelity", choices=list(PRESETS), default=DEFAULT_PRESET)
+    p.add_argument("--box-length-d", type=_positive(float), default=None, metavar="L",
+                   help="the tilting box's length in mean grain diameters (default: the "
+                        "preset's, 32 quick, 64 standard and reference; at most the Code's "
+                        "600 mm); the height is a third of it")
     p.add_argument("--dimension", type=int, choices=DIMENSIONS, default=2,
                    help="2: the plane of spheres (default); 3: the tilting box as a slab of "
                         "spheres, periodic along its depth (tilt test only: --tests tilt)")

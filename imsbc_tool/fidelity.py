@@ -13,9 +13,10 @@ from dataclasses import asdict, dataclass, replace
 
 from .constants import STANDARD_GRAVITY
 from .engine.config import RAYLEIGH_FRACTION
-from .regulation.constants import TILT_DEFAULT_FILLINGS
+from .regulation.constants import TILT_BOX_LENGTH_MM, TILT_DEFAULT_FILLINGS
 
 PACKING_ROW_HEIGHT = math.sqrt(3.0) / 2.0   # hexagonal rows are 0.866 d apart
+BOX_LENGTH_M = TILT_BOX_LENGTH_MM * 1e-3    # the Code's tilting box, 600 mm long
 SEARCHES = ("sweep", "anchored")            # how a critical-frequency search starts
 DIMENSIONS = (2, 3)
 DEFAULT_DEPTH_D = 4.0         # a slab's periodic depth [mean diameters] unless given
@@ -28,8 +29,11 @@ class Fidelity:
     """Numbers of one preset.
 
     overlap_bound: largest static overlap at the bottom of the bed / d (None: real
-    modulus); dt_fraction: dt / Hertz contact time; box_scale: box size / the regulatory
-    600 x 200 mm; integrator: 'verlet' or 'gear'; fillings: independent fillings of the
+    modulus); dt_fraction: dt / Hertz contact time; box_length_d: the tilting box's length
+    in mean grain diameters (its height a third of it, the Code's 600 x 200 mm shape), at
+    most the Code's 600 mm (:meth:`box_scale_for`); box_scale: box size / the regulatory
+    600 x 200 mm, which when given overrides box_length_d (a trade study's knob, a test's
+    small box); integrator: 'verlet' or 'gear'; fillings: independent fillings of the
     tilting box; hw_implicit: semi-implicit Haff-Werner branch (lifts its dt bound);
     pretilt_rate_deg_per_s and pretilt_until_fraction: tilt fast up to that fraction of
     the expected onset (see :mod:`experiments.tilting_box`), 0 for no pre-tilt;
@@ -49,7 +53,7 @@ class Fidelity:
     name: str
     overlap_bound: float | None
     dt_fraction: float
-    box_scale: float
+    box_scale: float | None
     integrator: str
     fillings: int
     hw_implicit: bool
@@ -61,8 +65,16 @@ class Fidelity:
     dimension: int = 2
     depth_d: float = 0.0
     side_walls: bool = False
+    box_length_d: float | None = None
 
     def __post_init__(self):
+        for what, x in (("box_scale", self.box_scale), ("box_length_d", self.box_length_d)):
+            if x is not None and not (isinstance(x, (int, float)) and not isinstance(x, bool)
+                                      and math.isfinite(x) and x > 0):
+                raise ValueError(f"Fidelity.{what} = {x!r}: must be a positive number")
+        if self.box_scale is None and self.box_length_d is None:
+            raise ValueError("Fidelity: neither box_scale nor box_length_d is given; the "
+                             "tilting box needs one of them")
         if self.search not in SEARCHES:
             raise ValueError(f"Fidelity.search = {self.search!r}: must be one of "
                              f"{', '.join(SEARCHES)}")
@@ -99,6 +111,17 @@ class Fidelity:
             depth_d = 0.0 if side_walls else DEFAULT_DEPTH_D
         return replace(self, dimension=3, depth_d=depth_d, side_walls=side_walls)
 
+    def box_scale_for(self, diameter_m):
+        """The tilting box / the Code's 600 x 200 mm for grains of mean diameter
+        ``diameter_m`` [m]: ``box_scale`` when given, else ``box_length_d`` diameters long,
+        at most the Code's own box (scale 1): a coarse cargo is never simulated in a box
+        larger than the one the Code tests it in."""
+        if self.box_scale is not None:
+            return self.box_scale
+        if not (math.isfinite(diameter_m) and diameter_m > 0):
+            raise ValueError(f"diameter_m = {diameter_m!r}: must be a positive number")
+        return min(1.0, self.box_length_d * diameter_m / BOX_LENGTH_M)
+
     def todict(self):
         return asdict(self)
 
@@ -107,6 +130,16 @@ class Fidelity:
         return dict(integrator=self.integrator, dt_fraction=self.dt_fraction,
                     rayleigh_fraction=self.rayleigh_fraction, overlap_max=self.overlap_guard)
 
+
+# The tilting box in grain diameters (issue 16, item 2), so that a fine cargo costs what a
+# coarse one does: 32 and 64 mean diameters long (for the 3 mm glass beads and acetate
+# spheres the 96 x 32 and 192 x 64 mm boxes of the earlier fixed scales 0.16 and 0.32, so
+# their numbers are unchanged). The onset falls with the box's length and has not levelled
+# off at 128 d (reports/trade/*_box_size*/): the preset's box is biased high against a
+# longer one, and that measured bias is a component of the complete uncertainty
+# (analysis.box_size).
+QUICK_BOX_LENGTH_D = 32.0
+STANDARD_BOX_LENGTH_D = 64.0
 
 PRESETS = {
     # No preset tilts fast before the expected onset: the trade study (reports/trade/
@@ -118,11 +151,13 @@ PRESETS = {
     # and glass, 1.5x faster, each frequency within 1.5 % of quick's own sweep); standard
     # and reference keep the sweep, whose runs at the seed's frequencies give the report
     # its figures 5 and 7.
-    "quick": Fidelity("quick", overlap_bound=0.008, dt_fraction=0.1, box_scale=0.16,
+    "quick": Fidelity("quick", overlap_bound=0.008, dt_fraction=0.1, box_scale=None,
+                      box_length_d=QUICK_BOX_LENGTH_D,
                       integrator="verlet", fillings=TILT_DEFAULT_FILLINGS, hw_implicit=True,
                       pretilt_rate_deg_per_s=0.0, pretilt_until_deg=0.0,
                       overlap_guard=0.05, search="anchored"),
-    "standard": Fidelity("standard", overlap_bound=0.005, dt_fraction=0.1, box_scale=0.32,
+    "standard": Fidelity("standard", overlap_bound=0.005, dt_fraction=0.1, box_scale=None,
+                         box_length_d=STANDARD_BOX_LENGTH_D,
                          integrator="verlet", fillings=TILT_DEFAULT_FILLINGS, hw_implicit=True,
                          pretilt_rate_deg_per_s=0.0, pretilt_until_deg=0.0,
                          overlap_guard=0.02),
@@ -130,7 +165,8 @@ PRESETS = {
     # steps): 2.5x stiffer contacts, half the time step, the test rate throughout. The real
     # modulus in the regulatory box (800x stiffer for acetate: a 29x smaller step, 10x the
     # particles) would take about 300x this: not offered.
-    "reference": Fidelity("reference", overlap_bound=0.002, dt_fraction=0.05, box_scale=0.32,
+    "reference": Fidelity("reference", overlap_bound=0.002, dt_fraction=0.05, box_scale=None,
+                          box_length_d=STANDARD_BOX_LENGTH_D,
                           integrator="verlet", fillings=TILT_DEFAULT_FILLINGS, hw_implicit=True,
                           pretilt_rate_deg_per_s=0.0, pretilt_until_deg=0.0,
                           overlap_guard=0.02, rayleigh_fraction=0.1),

@@ -17,6 +17,7 @@ from doc_edit import edited
 from imsbc_tool.analysis import uncertainty as U
 from imsbc_tool.analysis.stopping import decide
 from imsbc_tool.experiments import sensitivity as S
+from imsbc_tool.analysis.box_size import box_component
 from imsbc_tool.experiments.assessment import tilt_section, uncertainty_context
 from imsbc_tool.experiments.tilting_box import Filling, TiltResult
 from imsbc_tool.fidelity import get_preset
@@ -155,14 +156,16 @@ def test_the_committed_glass_study_applies_to_quick_in_2d_only():
     study = json.loads(GLASS_TRADE.read_text())
     m = load_material(GLASS)
     comps, notes = uncertainty_context(m, get_preset("quick"), 0.3, study, str(GLASS_TRADE))
-    assert [c.name for c in comps] == ["fidelity"] and not any("trade" in n for n in notes)
+    assert [c.name for c in comps] == ["fidelity", "box"]
+    assert not any("trade" in n for n in notes)
     assert comps[0].std_deg == pytest.approx(math.hypot(2.7894, 1.2407), abs=1e-3)
     comps, notes = uncertainty_context(m, get_preset("reference"), 0.3, study)
-    assert not comps and "reference" in notes[0] and "not used" in notes[0]
+    assert [c.name for c in comps] == ["box"]
+    assert "reference" in notes[0] and "not used" in notes[0]
     comps, notes = uncertainty_context(m, get_preset("quick").in_3d(), 0.3, study)
-    assert not comps and "3D slab" in notes[0]
+    assert not comps and "3D slab" in notes[0] and "measured in 2D" in notes[1]
     comps, notes = uncertainty_context(m, get_preset("quick"), 0.3)
-    assert not comps and "No trade study was given" in notes[0]
+    assert [c.name for c in comps] == ["box"] and "No trade study was given" in notes[0]
 
 
 # --- the band withheld, and the tilt section --------------------------------------------------
@@ -372,7 +375,9 @@ def test_assess_counts_fillings_fidelity_and_friction_and_the_report_shows_them(
                        trade_study=tmp_path / "trade.json", sensitivity=True, beam_m=32.0)
     u = a.uncertainty
     by = {c["name"]: c for c in u["components"]}
-    assert list(by) == ["fillings", "fidelity", "contact.friction"]
+    assert list(by) == ["fillings", "fidelity", "box", "contact.friction"]
+    box, _ = box_component(32.0, 200.0)     # quick's 32 d box; the Code's box is 200 d of 3 mm
+    assert by["box"]["std_deg"] == pytest.approx(box.std_deg)
     onsets = [_scripted_filling(m, None, 0.3, k).onset_angle_deg for k in (0, 1)]
     assert by["fillings"]["std_deg"] == pytest.approx(np.std(onsets, ddof=1) / math.sqrt(2))
     row = next(r for r in study["rows"] if r["label"] == "quick")

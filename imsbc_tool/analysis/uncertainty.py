@@ -19,6 +19,9 @@ uncertainty u_i [deg], its degrees of freedom nu_i and the coverage factor k_i o
   se; se^2 known to a chi-square of nu_se, the Welch-Satterthwaite degrees of freedom of
   the two means' difference): nu = 2 u^4 / (4 b^2 se^2 + 2 se^4 / nu_se), which is nu_se
   when b = 0 and grows as b^2 / (2 se^2) when the bias is well resolved.
+* ``box`` (:func:`imsbc_tool.analysis.box_size.box_component`): the bias of the preset's
+  box length in grain diameters against the longest box measured, u = sqrt(b^2 + se^2)
+  like the fidelity's, from the committed box-size studies.
 * one per stated input uncertainty (:func:`input_component`, ``assess --sensitivity``):
   |slope| x u_x, the slope measured by paired fillings at x -+ u_x
   (:mod:`imsbc_tool.experiments.sensitivity`), with the paired fillings' n - 1 degrees of
@@ -58,7 +61,8 @@ from dataclasses import dataclass
 from ..regulation import classify
 from ..regulation import constants as C
 
-__all__ = ["Combined", "Component", "combine", "fidelity_component", "fillings_component",
+__all__ = ["Combined", "Component", "bias_uncertainty", "combine", "fidelity_component",
+           "fillings_component",
            "input_component", "student_t", "uncertainty_section", "welch_satterthwaite"]
 
 METHOD = ("GUM (JCGM 100:2008): components added in quadrature; coverage factor "
@@ -73,6 +77,8 @@ DECIDERS = {
     "fidelity": "a finer fidelity (--fidelity reference), or a trade study of this preset "
                 "with more fillings (its bias known better)",
     "input": "a measurement of {key} with a smaller uncertainty than the file states",
+    "box": "a longer box (assess --box-length-d 128, about four times the particles of "
+           "64 d; its own bias against a still longer box is not measured)",
 }
 
 
@@ -203,19 +209,28 @@ def fidelity_component(study: dict, material_sha256: str, preset: str | None,
         if s is None or n is None or n < 2:
             return None, (f"{source} lacks the spread of the row '{r.get('label')}' "
                           "(angle_std_deg and at least two fillings)")
-        parts.append((s * s / n, n - 1))
-    se2 = se * se
-    denom = sum(v * v / nu for v, nu in parts)
-    nu_se = se2 * se2 / denom if denom > 0 else math.inf
-    u2 = b * b + se2
-    var_u2 = 4.0 * b * b * se2 + (2.0 * se2 * se2 / nu_se if math.isfinite(nu_se) else 0.0)
-    dof = 2.0 * u2 * u2 / var_u2 if var_u2 > 0 else math.inf
-    u = math.sqrt(u2)
+        parts.append((s, n))
+    u, dof = bias_uncertainty(b, se, parts)
     basis = (f"{source}: preset '{preset}' against '{ref.get('label')}', difference "
              f"{b:+.2f} deg, standard error {se:.2f} deg ({row.get('fillings')} and "
              f"{ref.get('fillings')} fillings); u = sqrt(b^2 + se^2), not corrected; "
              f"{dof:.1f} degrees of freedom (GUM G.4.2)")
     return Component("fidelity", "fidelity", u, dof, student_t(dof), basis), None
+
+
+def bias_uncertainty(b: float, se: float, parts) -> tuple[float, float]:
+    """(u [deg], dof) of a measured bias ``b`` [deg] left uncorrected, known to its standard
+    error ``se`` [deg]: u = sqrt(b^2 + se^2), dof = 2 u^4 / (4 b^2 se^2 + 2 se^4 / nu_se)
+    (GUM G.4.2 with var(u^2) by the delta method; see the module docstring), nu_se the
+    Welch-Satterthwaite degrees of freedom of the difference of the means whose (std_deg,
+    n) are ``parts``."""
+    se2 = se * se
+    denom = sum((s * s / n) ** 2 / (n - 1) for s, n in parts)
+    nu_se = se2 * se2 / denom if denom > 0 else math.inf
+    u2 = b * b + se2
+    var_u2 = 4.0 * b * b * se2 + (2.0 * se2 * se2 / nu_se if math.isfinite(nu_se) else 0.0)
+    dof = 2.0 * u2 * u2 / var_u2 if var_u2 > 0 else math.inf
+    return math.sqrt(u2), dof
 
 
 def input_component(key: str, input_std: float, slope_deg_per_unit: float,

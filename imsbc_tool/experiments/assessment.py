@@ -19,9 +19,10 @@ from .executors import LOST, WORKER_LOST_MESSAGE, process_pool, stop_workers, wo
 from .shaking import (MIN_BED_LAYERS, SEED_FIGURE_FREQUENCIES_HZ, critical_frequency_search,
                       frequency_for_gamma, gamma, tank)
 from ..analysis.stopping import CI_DEG, MAX_FILLINGS
+from ..analysis.box_size import box_component, box_note
 from ..analysis.uncertainty import (fidelity_component, fillings_component,
                                     uncertainty_section, INTERVAL_COMBINED)
-from ..fidelity import PRESETS
+from ..fidelity import BOX_LENGTH_M, PRESETS
 from .sensitivity import sensitivity as input_sensitivity
 from .tilting_box import tilting_box
 
@@ -177,9 +178,8 @@ def _timed(fn, *args, **kwargs):
 
 
 # what the combined uncertainty does not count, said in every uncertainty section
-NOT_COUNTED_NOTE = ("Not counted: the box size and the dimension (a 2D plane, or a slab, "
-                    "against the Code's 3D box); trade studies of box_scale and a run with "
-                    "--dimension 3 measure them.")
+NOT_COUNTED_NOTE = ("Not counted: the dimension (a 2D plane, or a slab, against the Code's "
+                    "3D box); a run with --dimension 3 measures it.")
 NO_TRADE_NOTE = ("No trade study was given (assess --trade-study TRADE.json): the fidelity "
                  "preset's error against a finer one is not counted.")
 
@@ -265,6 +265,9 @@ def uncertainty_context(material, fid, rate_deg_per_s, trade_study=None,
                          f"counted): {reason}.")
         else:
             components.append(comp)
+    components_box, notes_box = box_context(material, fid)
+    components += components_box
+    notes += notes_box
     keys = [u.key for u in material.uncertainties]
     if keys and not sensitivity:
         notes.append(_no_sensitivity_note(keys))
@@ -272,6 +275,22 @@ def uncertainty_context(material, fid, rate_deg_per_s, trade_study=None,
         notes.append("--sensitivity: the material file states no input uncertainty (a "
                      "contact value as {value, std} or {value, range}); nothing was varied.")
     return components, notes
+
+
+def box_context(material, fid):
+    """(components, notes) of the tilting box's length: its measured bias against the
+    longest box measured (:func:`imsbc_tool.analysis.box_size.box_component`) for a 2D
+    box, and what of it is not counted."""
+    d = material.diameter_m
+    length_d = fid.box_scale_for(d) * BOX_LENGTH_M / d
+    code_length_d = BOX_LENGTH_M / d
+    if fid.dimension == 3:
+        return [], [f"The box-size bias was measured in 2D and is not counted for this 3D "
+                    f"box ({length_d:.0f} d long)."]
+    comp, reason = box_component(length_d, code_length_d)
+    notes = [] if comp is not None else [f"The box's length is not counted: {reason}."]
+    rest = box_note(length_d, code_length_d)
+    return ([comp] if comp is not None else []), notes + ([rest] if rest else [])
 
 
 def _tilt_job(material, fid, sensitivity, rate_deg_per_s, executor, checkpoints, **kwargs):

@@ -215,7 +215,7 @@ def box_scene(material, fidelity):
     box scaled from the regulatory one (in 3D a :class:`Slab` of that cross-section,
     :func:`slab_depth_m` deep, or with side walls a :class:`WalledBox`,
     :func:`walled_depth_m` deep), the contacts softened only as far as its bed needs."""
-    box = Box.regulatory(fidelity.box_scale, material.diameter_m)
+    box = Box.regulatory(fidelity.box_scale_for(material.diameter_m), material.diameter_m)
     if fidelity.dimension == 3 and fidelity.side_walls:
         box = box.walled(walled_depth_m(material, fidelity, box))
     elif fidelity.dimension == 3:

@@ -25,7 +25,11 @@ KNOBS = {
     "dt_fraction": ("fidelity", float, None, "dt / Hertz contact time"),
     "rayleigh_fraction": ("fidelity", float, None, "dt / Rayleigh time (the binding bound)"),
     "box_scale": ("fidelity", float, None,
-                  "tilting box / the regulatory 600 x 200 mm (sets the particle count)"),
+                  "tilting box / the regulatory 600 x 200 mm (sets the particle count; "
+                  "overrides the preset's box_length_d)"),
+    "box_length_d": ("fidelity", float, None,
+                     "tilting box length in mean grain diameters (the presets': 32 quick, "
+                     "64 standard and reference), at most the Code's 600 mm"),
     "integrator": ("fidelity", str, ("verlet", "gear"), "time integrator"),
     "fillings": ("fidelity", int, None, "independent fillings of the tilting box"),
     "hw_implicit": ("fidelity", bool, (True, False), "semi-implicit Haff-Werner branch"),

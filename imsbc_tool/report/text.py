@@ -22,7 +22,9 @@ def assessment_text(results, out):
         lines.append(f"  tilting-box test: outside its scope: {tilt['reason']}")
     elif tilt is not None:
         lines.append(f"  tilting box {tilt['box_length_m'] * 1e3:.0f} x "
-                     f"{tilt['box_height_m'] * 1e3:.0f} mm, {tilt['particles']} particles, "
+                     f"{tilt['box_height_m'] * 1e3:.0f} mm "
+                     f"({tilt['box_length_m'] * 1e3 / m['diameter_mm']:.0f} d long), "
+                     f"{tilt['particles']} particles, "
                      f"{tilt['rate_deg_per_s']:g} deg/s, stiffness scale "
                      f"{tilt['stiffness_scale']:.3g}")
         for f in tilt["fillings"]:
