@@ -142,7 +142,7 @@ def filled(glass):
     from imsbc_tool.scenes import material_contact
     from imsbc_tool.scenes.packing import fill_box
     quick = get_preset("quick")
-    slab = Box.regulatory(quick.box_scale, glass.diameter_m).extruded(4 * glass.diameter_m)
+    slab = Box.regulatory(quick.box_scale_for(glass.diameter_m), glass.diameter_m).extruded(4 * glass.diameter_m)
     cc, model = material_contact(glass, stiffness_scale_for(glass, quick.overlap_bound,
                                                             slab.height_m), hw_implicit=True)
     packing = fill_box(slab, glass.sizes, cc.density_kg_per_m3, model,
