@@ -461,14 +461,15 @@ def test_assess_bad_options_exit_2(capsys, argv, fragment):
 
 @pytest.mark.physics
 def test_assess_heave_section(tmp_path, monkeypatch):
-    """sway/heave through assess, on a coarse, cheap search (3 coarse frequencies, 0.5 Hz
-    tolerance): the keys, the theory frequency, and a bracket around Gamma = 1."""
+    """sway/heave through assess, on a coarse, cheap search (2 coarse frequencies, either
+    side of the theory's 1.576 Hz, and a 1 Hz tolerance, so the pair is the bracket): the
+    keys, the theory frequency, a bracket around Gamma = 1, the seed-figure traces."""
     from imsbc_tool.experiments import assessment
     orig = assessment.critical_frequency_search
 
     def cheap(*args, **kw):
-        return orig(*args, **kw, f_min_hz=1.0, f_max_hz=3.0, coarse_hz=(1.0, 2.0, 3.0),
-                    tolerance_hz=0.5)
+        return orig(*args, **kw, f_min_hz=1.0, f_max_hz=2.0, coarse_hz=(1.0, 2.0),
+                    tolerance_hz=1.0)
     monkeypatch.setattr(assessment, "critical_frequency_search", cheap)
     out = tmp_path / "heave"
     assert cli.assess_main([GLASS, "--tests", "heave", "--fidelity", "quick", "--jobs", "2",

@@ -2,6 +2,7 @@
 give the same numbers as the process pool, the search's batches go through its map, and a
 worker killed in the middle of a filling is replaced and the filling ends as it would have.
 Dask is in the test extra (pip install ".[test]")."""
+import dataclasses
 import os
 import signal
 import time
@@ -58,10 +59,13 @@ def test_a_search_batches_through_the_clusters_map(cluster):
 def test_a_killed_worker_is_replaced_and_the_filling_ends_as_it_would_have(cluster):
     """SIGKILL to the worker running a filling: Dask runs it again on a worker (pure=False:
     not merged, retried), and the onset is the one the same filling gives in-process."""
-    glass, quick = load_material(GLASS), get_preset("quick")
+    # the 48 x 16 mm box (92 beads) at 1 deg/s: seed 11 slides at 49 deg and the filling
+    # runs for about 5 s on a warm, idle worker (10 s on a loaded machine), so the kill,
+    # a second after the worker takes it, lands while it runs (the quick box took 15 s;
+    # at 5 deg/s a filling ended in 2.5 s, before a fixed wait was over)
+    glass = load_material(GLASS)
+    quick = dataclasses.replace(get_preset("quick"), name="small", box_scale=0.08)
     ex = cluster.get_executor(pure=False)
-    # 1 deg/s: the filling runs for about 15 s on a warm worker (at 5 deg/s it ended in
-    # 2.5 s, before a fixed wait was over), so the kill lands while it runs
     rate = 1.0
     fut = ex.submit(run_filling, glass, quick, rate, 11)
     busy, t0 = [], time.monotonic()

@@ -22,6 +22,7 @@ from imsbc_tool.scenes.packing import hex_lattice
 
 GLASS = "materials/glass_beads.yaml"
 SMALL = dataclasses.replace(get_preset("quick"), name="small", box_scale=0.08)
+SLOW_APPROACH = dataclasses.replace(SMALL, pretilt_rate_deg_per_s=5.0, pretilt_until_deg=25.0)
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +65,13 @@ TILT_CASES = [
 @pytest.mark.parametrize("overrides, rate", [c[1:] for c in TILT_CASES],
                          ids=[c[0] for c in TILT_CASES])
 def test_tilt_extremes_are_sensible(glass, overrides, rate):
-    _sensible(run_filling(glass.with_overrides(**overrides), SMALL, rate, seed=1))
+    # the slowest rate approaches at 5 deg/s up to 25 deg, far below this small box's onset
+    # (45 +- 5 deg at 0.3 deg/s), and tilts at the extreme rate from there: the detector and
+    # the tilt's end still meet 0.1 deg/s, at half the cost of the tilt at it throughout
+    fid = SLOW_APPROACH if rate < 0.3 else SMALL
+    f = run_filling(glass.with_overrides(**overrides), fid, rate, seed=1)
+    _sensible(f)
+    assert not f.pretilt_repeated
 
 
 @pytest.mark.physics
@@ -105,8 +112,10 @@ def test_deposit_lattice_places_every_grain_clear_and_low():
 
 STANDARD_SMALL = dataclasses.replace(get_preset("standard"), name="small standard",
                                      box_scale=0.08)
-DAMPED = [0.05, 0.1, 0.2]          # strongly damped contacts (issue 18), down to the schema's
-                                   # lower bound
+DAMPED = [0.05, 0.2]               # strongly damped contacts (issue 18): the schema's lower
+                                   # bound and a value four times it (0.1 between them ran
+                                   # too until the suite outgrew its 15 minutes; it passed
+                                   # every case whenever run)
 
 
 @pytest.mark.physics

@@ -143,7 +143,7 @@ def _small_hold():
 def test_a_slow_small_roll_leaves_the_cargo_and_a_large_roll_shifts_it():
     """The issue's bar: glass beads (angle of repose about 25 deg in the quick box) rolled
     5 deg stay within 0.1 d; heeled 40 deg (half a roll period: over and back) they slide
-    to the low side and stay there, more than 1 d; rolled 30 deg for 4 periods they are
+    to the low side and stay there, more than 1 d; rolled 30 deg for 2 periods they are
     left more than 1 d off centre."""
     material = load_material(GLASS)
     fid = get_preset("quick")
@@ -162,9 +162,9 @@ def test_a_slow_small_roll_leaves_the_cargo_and_a_large_roll_shifts_it():
     assert run.permanent_shift_d < -1.0
     assert run.final_surface_angle_deg is None or run.final_surface_angle_deg < 0.0
     # a symmetric roll well above the angle of repose: the bed slides both ways, and is
-    # left shifted (measured at seeds 0 and 1: -3.8 and -3.7 d; 20 deg: -3.2, -2.6 d;
-    # 10 deg: +0.03, +0.002 d)
-    roll = Roll(amplitude_deg=30.0, period_s=2.0, cycles=4.0, ramp_cycles=1.0)
+    # left shifted (measured at seeds 0 and 1: 2 cycles, +5.6 and +5.2 d; 4 cycles, -3.8
+    # and -3.7 d; 4 cycles of 20 deg: -3.2, -2.6 d; of 10 deg: +0.03, +0.002 d)
+    roll = Roll(amplitude_deg=30.0, period_s=2.0, cycles=2.0, ramp_cycles=0.5)
     run = S.run_shift(material, fid, section, roll.hold_kinematics(section.container), 0,
                       packing=packing)
     assert abs(run.permanent_shift_d) > 1.0
