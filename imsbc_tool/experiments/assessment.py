@@ -278,13 +278,19 @@ def uncertainty_context(material, fid, rate_deg_per_s, trade_study=None,
 
 
 def box_context(material, fid):
-    """(components, notes) of the tilting box's length: its measured bias against the
-    longest box measured (:func:`imsbc_tool.analysis.box_size.box_component`) for a 2D
-    box, and what of it is not counted."""
+    """(components, notes) of the tilting box's length at fidelity ``fid``: see
+    :func:`box_length_context`."""
     d = material.diameter_m
-    length_d = fid.box_scale_for(d) * BOX_LENGTH_M / d
-    code_length_d = BOX_LENGTH_M / d
-    if fid.dimension == 3:
+    return box_length_context(fid.box_scale_for(d) * BOX_LENGTH_M / d, BOX_LENGTH_M / d,
+                              fid.dimension)
+
+
+def box_length_context(length_d, code_length_d, dimension):
+    """(components, notes) of a tilting box ``length_d`` mean diameters long (the Code's
+    box is ``code_length_d`` of them): its measured bias against the longest box measured
+    (:func:`imsbc_tool.analysis.box_size.box_component`) for a 2D box, and what of it is
+    not counted."""
+    if dimension == 3:
         return [], [f"The box-size bias was measured in 2D and is not counted for this 3D "
                     f"box ({length_d:.0f} d long)."]
     comp, reason = box_component(length_d, code_length_d)

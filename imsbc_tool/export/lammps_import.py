@@ -181,8 +181,10 @@ def import_tilt(folder, beam_m=None):
     filling; ``provenance.engine`` names LAMMPS, its version and MPI ranks. The material
     is the export's copy (its SHA-256 checked against the manifest). ValueError naming the
     file for anything missing or unreadable."""
-    from ..experiments.assessment import (RESULTS_SCHEMA, Outputs, material_section,
-                                          provenance, restitution_curve, tilt_section)
+    from ..fidelity import BOX_LENGTH_M
+    from ..experiments.assessment import (RESULTS_SCHEMA, Outputs, box_length_context,
+                                          material_section, provenance, restitution_curve,
+                                          tilt_section)
     from ..experiments.collision import head_on_collision
     from ..material import load_material
     folder = Path(folder)
@@ -220,7 +222,10 @@ def import_tilt(folder, beam_m=None):
         "fidelity": manifest["fidelity"],
         "contact_check": head_on_collision(material,
                                            material.restitution_speed_m_per_s).todict(),
-        "tilt": {**tilt_section(tilt, beam_m, code), "runtime_s": runtime},
+        "tilt": {**tilt_section(tilt, beam_m, code, *box_length_context(
+            manifest["box_length_m"] / material.diameter_m,
+            BOX_LENGTH_M / material.diameter_m, manifest["dimension"])),
+                 "runtime_s": runtime},
         "lammps": {"export": str(folder), "law_notes": manifest["law"]["notes"] + [
                        "container frame: gravity turned in the fixed box; left out: Euler "
                        f"term <= {terms['euler_m_per_s2']:.3g} m/s^2 (first "
