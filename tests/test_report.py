@@ -259,3 +259,26 @@ def test_restitution_curve_keeps_the_speeds_it_can_resolve(tmp_path):
     assert rc["simulated"][0] == pytest.approx(ode, rel=1e-2)
     from imsbc_tool.report.figures import restitution
     assert (tmp_path / restitution({"restitution_curve": rc}, tmp_path)).exists()
+
+
+def test_the_source_is_dirty_for_a_changed_source_file_not_for_a_written_report(tmp_path):
+    """provenance's "-dirty": a tracked file changed outside reports/ makes the checkout
+    dirty; a report the tool rewrote in reports/ does not (the committed example reports
+    are regenerated in the checkout)."""
+    import subprocess
+    from imsbc_tool.experiments.assessment import source_dirty
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+    (tmp_path / "reports" / "glass").mkdir(parents=True)
+    (tmp_path / "code.py").write_text("x = 1\n")
+    (tmp_path / "reports" / "glass" / "results.json").write_text("{}\n")
+    git("init", "-q")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c")
+    assert not source_dirty(tmp_path)
+    (tmp_path / "reports" / "glass" / "results.json").write_text('{"a": 1}\n')
+    (tmp_path / "reports" / "new.txt").write_text("untracked\n")
+    assert not source_dirty(tmp_path)
+    (tmp_path / "code.py").write_text("x = 2\n")
+    assert source_dirty(tmp_path)

@@ -86,6 +86,17 @@ def _installed_version():
         return None
 
 
+def source_dirty(root):
+    """Whether the git checkout at ``root`` has tracked files that differ from its commit,
+    outside its reports/ folder: the reports an assessment writes there are its output, not
+    its source (True also when git cannot tell)."""
+    import subprocess
+    done = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
+                           "--untracked-files=no", "--", ".", ":(exclude)reports"],
+                          capture_output=True, text=True, timeout=5, check=False)
+    return done.returncode != 0 or bool(done.stdout.strip())
+
+
 def provenance():
     """Where and with what a result was computed: the date (UTC, ISO 8601), the git commit
     of the tool's source tree when it is a checkout (None for an installed copy), the
@@ -102,9 +113,11 @@ def provenance():
                               text=True, timeout=5, check=False)
         if done.returncode == 0 and len(done.stdout.strip()) == 40:
             commit = done.stdout.strip()
-            done = subprocess.run(["git", "-C", root, "describe", "--always", "--dirty"],
+            done = subprocess.run(["git", "-C", root, "describe", "--always"],
                                   capture_output=True, text=True, timeout=5, check=False)
             describe = done.stdout.strip() if done.returncode == 0 else None
+            if describe and source_dirty(root):
+                describe += "-dirty"
     except (OSError, subprocess.SubprocessError):
         commit = None
     return {"date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
