@@ -324,3 +324,19 @@ def test_free_surface_bad_inputs():
         free_surface_angle(p, r, 0.0)
     with pytest.raises(ValueError, match="occupied"):
         free_surface_angle(p[:2], r[:2], BOX_L)
+
+
+@pytest.mark.parametrize("at_deg, counted", [(0.0, False), (5.0, True)])
+def test_settling_as_the_tilt_starts_is_no_precursor(at_deg, counted):
+    """A quick 0.08 d shift of the mass centre as the tilt starts (the last of the bed's
+    settling, seen at 0.0 deg in acetate fillings) lies in the reference window (the first
+    1 deg, whose mean position is the reference): it is not a slip, so no precursor; the
+    same motion at 5 deg is one. The onset is the slide's either way."""
+    t, a = _trace(dt_s=0.02)
+    s = _step(a, at_deg, 0.08, duration_s=0.2) + _step(a, 25.0, 3.0, duration_s=1.0)
+    res = _detect(t, a, s)
+    assert res.confirmed and res.onset_angle_deg == pytest.approx(25.0, abs=0.1)
+    if counted:
+        assert [round(ang) for ang, _ in res.precursors] == [5]
+    else:
+        assert res.precursors == ()

@@ -323,9 +323,13 @@ def _rise_time(time_s, velocity, v_thr, j0):
     return float(time_s[j0 - 1] + (time_s[j0] - time_s[j0 - 1]) * (-g0) / (g1 - g0))
 
 
-def _precursors(time_s, raw_d, velocity, v_thr, fast, end, angle_at):
-    """The slips (runs of fast samples) that end before sample ``end`` and moved the mass
-    centre at least PRECURSOR_MIN_D: ((start angle [deg], size [d]), ...)."""
+def _precursors(time_s, raw_d, velocity, v_thr, fast, end, angle_at, from_deg=0.0):
+    """The slips (runs of fast samples) that end before sample ``end``, start at a tilt of
+    at least ``from_deg`` [deg] and moved the mass centre at least PRECURSOR_MIN_D:
+    ((start angle [deg], size [d]), ...). The detector passes its reference window: the
+    bed's motion within it (the last of its settling as the tilt starts, a few hundredths
+    of d at 0.0 deg, seen in every acetate filling at standard) is part of the reference
+    position, not a slip."""
     out = []
     j = 0
     while j < end and len(out) < MAX_PRECURSORS:
@@ -334,8 +338,9 @@ def _precursors(time_s, raw_d, velocity, v_thr, fast, end, angle_at):
             if j1 >= end:
                 break
             size = float(raw_d[j1] - raw_d[max(j0 - 1, 0)])
-            if size >= PRECURSOR_MIN_D:
-                out.append((angle_at(_rise_time(time_s, velocity, v_thr, j0)), size))
+            start = angle_at(_rise_time(time_s, velocity, v_thr, j0))
+            if size >= PRECURSOR_MIN_D and start >= from_deg:
+                out.append((start, size))
             j = j1 + 1
         else:
             j += 1
@@ -422,7 +427,7 @@ def detect_slide_onset(time_s, angle_rad, com_x_m, com_y_m, diameter_m, downslop
                                criteria.displacement_d)
     angle = angle_at(t_on)
     precursors = _precursors(time_s, raw_d, velocity, v_thr, fast, _jump(fast, kb)[0],
-                             angle_at)
+                             angle_at, from_deg=criteria.reference_window_deg)
     extra = (f"; {len(precursors)} earlier slip{'s' if len(precursors) > 1 else ''} from "
              f"{precursors[0][0]:.1f} deg" if precursors else "")
     return Onset(found=True, onset_angle_deg=angle, onset_time_s=t_on,
