@@ -45,10 +45,13 @@ def test_band_edge_roundoff_tolerance():
 
 
 @pytest.mark.parametrize("band, words", [
-    ("le30", ["grain", "International Grain Code", "bulk density", "bulkheads",
-              "free-surface"]),
-    ("30to35", ["B/10", "1.5 m", "approved trimming equipment", "unevenness"]),
-    ("gt35", ["B/10", "2 m", "approved trimming equipment", "unevenness"]),
+    ("le30", ["flow freely like grain", "provisions applicable to the stowage of grain "
+              "cargoes", "International Grain Code", "density of the cargo", "bin bulkheads",
+              "stability effect of free cargo surfaces"]),
+    ("30to35", ["B/10", "1.5 m", "trimming equipment approved by the competent authority",
+                "unevenness"]),
+    ("gt35", ["B/10", "2 m", "trimming equipment approved by the competent authority",
+              "unevenness"]),
     ("not_applicable", ["ohesive", "Not applicable", "do not apply"]),
 ])
 def test_provision_wording(band, words):

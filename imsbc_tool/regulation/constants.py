@@ -34,25 +34,34 @@ TRIM_DH_CAP_M = {BAND_30TO35: TRIM_DH_CAP_30TO35_M, BAND_GT35: TRIM_DH_CAP_GT35_
 
 TRIMMING_PARAGRAPH = "5.3.x"    # UNCONFIRMED: believed paragraph numbers; never cited in text
 
-# Wording of the trimming provisions (cite the words, not the paragraph numbers).
+# Wording of the trimming provisions (cite the words, not the paragraph numbers). Checked
+# against the retrievable reproduction of the Code's section 5 (trimming procedures) on
+# marinegyaan.com ("What is Trimming procedure as per IMSBC code?"), not against a printed
+# edition: the wording of "or ... trimming equipment approved by the competent authority"
+# is that text's; older texts (the BC Code) put it as an alternative "when dh cannot be
+# measured", which this tool could not confirm for the IMSBC Code and does not print.
 PROVISION_TEXT = {
     BAND_LE30: (
-        "Angle of repose <= 30 deg: the cargo flows freely like grain and is carried under "
-        "the provisions for grain cargoes (International Grain Code); its bulk density is "
-        "taken into account for the scantlings of bulkheads and for free-surface stability. "
-        "The B/10 trimming limit does not apply; the Grain Code governs."
+        "Angle of repose <= 30 deg: these cargoes, which flow freely like grain, are carried "
+        "according to the provisions applicable to the stowage of grain cargoes (for a ship, "
+        "the International Grain Code); the density "
+        "of the cargo is taken into account when determining the scantlings and securing "
+        "arrangements of divisions and bin bulkheads and the stability effect of free cargo "
+        "surfaces (IMSBC Code, section 5)."
     ),
     BAND_30TO35: (
-        "Angle of repose > 30 deg to 35 deg inclusive: trim so that the surface unevenness "
-        "dh (vertical distance between the highest and lowest levels of the cargo surface) "
-        "does not exceed B/10, B being the ship's beam in metres, with a maximum of 1.5 m; "
-        "or load with approved trimming equipment."
+        "Angle of repose > 30 deg to 35 deg inclusive: the unevenness of the cargo surface, "
+        "measured as the vertical distance dh between its highest and lowest levels, does "
+        "not exceed B/10, B being the ship's beam in metres, with a maximum of 1.5 m; or the "
+        "loading is carried out with trimming equipment approved by the competent authority "
+        "(IMSBC Code, section 5)."
     ),
     BAND_GT35: (
-        "Angle of repose > 35 deg: trim so that the surface unevenness dh (vertical distance "
-        "between the highest and lowest levels of the cargo surface) does not exceed B/10, "
-        "B being the ship's beam in metres, with a maximum of 2 m; or load with approved "
-        "trimming equipment."
+        "Angle of repose > 35 deg: the unevenness of the cargo surface, measured as the "
+        "vertical distance dh between its highest and lowest levels, does not exceed B/10, "
+        "B being the ship's beam in metres, with a maximum of 2 m; or the loading is carried "
+        "out with trimming equipment approved by the competent authority (IMSBC Code, "
+        "section 5)."
     ),
     BAND_NOT_APPLICABLE: (
         "Cohesive cargo (schedule angle of repose 'Not applicable'): the angle-of-repose "
