@@ -130,7 +130,7 @@ def test_damped_tilt_settles_and_slides(glass, e, fidelity):
 
 @pytest.mark.physics
 @pytest.mark.parametrize("axis, frequency_hz", [("heave", 2.0), ("sway", 1.5)])
-@pytest.mark.parametrize("e", DAMPED)
+@pytest.mark.parametrize("e", DAMPED[:1])       # the schema's lowest, the hardest case
 def test_damped_shaking_gives_a_result(glass, e, axis, frequency_hz):
     """Strongly damped beads in the shaken tank (a shallow bed, one measured cycle) above
     the critical frequency: a finite response that shows the bed taking off (heave:

@@ -19,8 +19,10 @@ GLASS = "materials/glass_beads.yaml"
 def low_and_high_friction():
     quick = get_preset("quick")
     glass = load_material(GLASS)
-    low = run_filling(glass.with_overrides(friction=0.1, rolling_friction=0.0), quick, 2.0, 1)
-    high = run_filling(glass.with_overrides(friction=0.6, rolling_friction=0.15), quick, 2.0, 1)
+    # 5 deg/s: Cundall-Strack beads' onset is nearly independent of the rate (acetate with
+    # this law: 20.3, 21.8, 21.3 deg at 17.2, 1.2, 0.3 deg/s); the fill costs the same
+    low = run_filling(glass.with_overrides(friction=0.1, rolling_friction=0.0), quick, 5.0, 1)
+    high = run_filling(glass.with_overrides(friction=0.6, rolling_friction=0.15), quick, 5.0, 1)
     return low, high
 
 
