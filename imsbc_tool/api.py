@@ -531,21 +531,35 @@ def shift(material, hold, motion, fill="filled", fidelity="standard", *, filling
 
 def export_lammps(material, out, test="tilt", fidelity="standard", *, full_box=False,
                   dimension=2, depth_d=None, fillings=1, seed=0, speed_m_per_s=None,
-                  rate_deg_per_s=TILT_RATE_DEG_PER_S):
+                  rate_deg_per_s=TILT_RATE_DEG_PER_S, frequency_hz=None, amplitude_m=0.10,
+                  fill_fraction=0.5, measure_cycles=None):
     """Write a LAMMPS deck and data files of the tool's own scene into ``out`` (what
     ``imsbc-tool export-lammps`` writes; :mod:`imsbc_tool.export.lammps`): ``test`` 'tilt'
-    (``fillings`` filled boxes, seeds ``seed``, ``seed + 1``, ...) or 'collision' (two mean
-    particles at ``speed_m_per_s`` [m/s]). Returns the manifest (export.json)."""
+    (``fillings`` filled boxes, seeds ``seed``, ``seed + 1``, ...), 'collision' (two mean
+    particles at ``speed_m_per_s`` [m/s]), or 'sway' / 'heave' (the filled tank of seed
+    ``seed`` shaken at ``frequency_hz`` [Hz] and ``amplitude_m`` [m], filled to
+    ``fill_fraction``; :mod:`imsbc_tool.export.lammps_shake`). Returns the manifest
+    (export.json)."""
     from .export.lammps import export, export_fidelity
+    if test in ("sway", "heave") and full_box:
+        raise ValueError(f"--full-box: the tilting box's; --test {test} shakes the seed's "
+                         "tank (--fidelity quick|standard|reference)")
     fid = export_fidelity(fidelity, full_box, dimension, depth_d)
     return export(_material(material), test, fid, out, seeds=range(seed, seed + fillings),
-                  speed_m_per_s=speed_m_per_s, rate_deg_per_s=rate_deg_per_s)
+                  speed_m_per_s=speed_m_per_s, rate_deg_per_s=rate_deg_per_s,
+                  frequency_hz=frequency_hz, amplitude_m=amplitude_m,
+                  fill_fraction=fill_fraction, measure_cycles=measure_cycles)
 
 
 def import_lammps(folder, beam_m=None):
-    """The :class:`Assessment` of an exported tilt's LAMMPS runs in ``folder``: the tool's
-    onset detector, classification and report on LAMMPS's mass-centre traces
+    """The :class:`Assessment` of an export's LAMMPS runs in ``folder``: for a tilt, the
+    tool's onset detector, classification and report on LAMMPS's mass-centre traces; for
+    sway or heave, the tool's response measure of the one shaking run
     (``results['provenance']['engine']`` names LAMMPS, its version and MPI ranks)."""
-    from .export.lammps_import import import_tilt
-    results, outputs = import_tilt(folder, beam_m=beam_m)
+    from .export.lammps_import import import_tilt, read_manifest
+    from .export.lammps_shake import AXES, import_shake
+    if read_manifest(folder).get("test") in AXES:
+        results, outputs = import_shake(folder)
+    else:
+        results, outputs = import_tilt(folder, beam_m=beam_m)
     return Assessment(results, outputs)

@@ -300,13 +300,27 @@ def _fill(text):
     return value
 
 
+SHAKE_EXPORT_FLAGS = ("frequency_hz", "amplitude_m", "fill_fraction", "measure_cycles")
+
+
 def _cmd_export_lammps(args):
     from . import api
+    shaking = args.test in ("sway", "heave")
+    if not shaking:
+        for name in SHAKE_EXPORT_FLAGS:
+            if getattr(args, name) is not None:
+                raise ValueError(f"--{name.replace('_', '-')} {getattr(args, name)!r}: only "
+                                 f"with --test sway|heave (this is --test {args.test})")
+    shake = {"frequency_hz": args.frequency_hz,
+             "amplitude_m": 0.10 if args.amplitude_m is None else args.amplitude_m,
+             "fill_fraction": 0.5 if args.fill_fraction is None else args.fill_fraction,
+             "measure_cycles": args.measure_cycles} if shaking else {}
     manifest = api.export_lammps(load_material(args.material), args.out, args.test,
                                  args.fidelity, full_box=args.full_box,
                                  dimension=args.dimension, depth_d=args.depth_d,
                                  fillings=args.fillings, seed=args.seed,
-                                 speed_m_per_s=args.speed, rate_deg_per_s=args.rate_deg_per_s)
+                                 speed_m_per_s=args.speed, rate_deg_per_s=args.rate_deg_per_s,
+                                 **shake)
     _emit(manifest, args.json, text.lammps_export_text(manifest, args.out))
     return EXIT_OK
 
@@ -729,7 +743,8 @@ def build_parser():
                         "tool's own scene (filled tilting box, or a two-particle collision)")
     ex.add_argument("material", help="material file (YAML, schema v1)")
     ex.add_argument("--test", choices=["tilt", "sway", "heave", "collision"], default="tilt",
-                    help="the scene (sway and heave: not exported yet)")
+                    help="the scene: the tilting box, the shaking tank (sway, heave: one "
+                         "frequency, --frequency-hz) or a two-particle collision")
     ex.add_argument("--dimension", type=int, choices=[2, 3], default=2)
     ex.add_argument("--depth-d", type=_positive(float), default=None, metavar="D",
                     help="--dimension 3: the slab's periodic depth in mean diameters")
@@ -747,12 +762,23 @@ def build_parser():
     ex.add_argument("--speed", type=_positive(float), default=None, metavar="V",
                     help="--test collision: impact speed [m/s] (default the material's "
                          "reference speed)")
+    ex.add_argument("--frequency-hz", type=_positive(float), default=None, metavar="F",
+                    help="--test sway|heave (required): the shaking frequency [Hz]")
+    ex.add_argument("--amplitude-m", type=_positive(float), default=None, metavar="A",
+                    help="--test sway|heave: the amplitude [m] (default 0.10, as assess)")
+    ex.add_argument("--fill-fraction", type=_fill_fraction, default=None, metavar="X",
+                    help="--test sway|heave: the tank filled to this fraction of its height "
+                         "(0.05..0.95; default 0.5, as assess)")
+    ex.add_argument("--measure-cycles", type=_positive(int), default=None, metavar="N",
+                    help="--test sway|heave: cycles measured after the 2-cycle ramp "
+                         "(default 4, the tool's)")
     ex.add_argument("--out", required=True, metavar="DIR")
     ex.add_argument("--json", action="store_true", help="print the manifest as JSON")
     ex.set_defaults(run=_cmd_export_lammps)
 
-    im = sub.add_parser("import-lammps", help="read an exported tilt's LAMMPS runs back: the "
-                        "tool's onset detector, classification and report")
+    im = sub.add_parser("import-lammps", help="read an export's LAMMPS runs back: the tool's "
+                        "onset detector, classification and report (tilt), or its response "
+                        "measure (sway, heave)")
     im.add_argument("folder", help="the folder export-lammps wrote and LAMMPS ran in")
     im.add_argument("--out", default=None, metavar="OUT",
                     help="report folder (default FOLDER/report)")

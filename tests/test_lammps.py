@@ -124,7 +124,7 @@ def test_haff_werner_is_refused_with_the_reason(tmp_path, capsys):
     assert "haff_werner" in capsys.readouterr().err
     assert cli.main(["export-lammps", str(GLASS), "--test", "sway",
                      "--out", str(tmp_path / "y")]) == 2
-    assert "not exported yet" in capsys.readouterr().err
+    assert "--frequency-hz: required for --test sway" in capsys.readouterr().err
 
 
 def test_tilt_angle_formula_is_the_tools_tilt():

@@ -110,12 +110,27 @@ def _recorder(rows):
     return record
 
 
-def shake(material, fidelity, axis, frequency_hz, amplitude_m=0.10, fill_fraction=0.5, seed=0,
-          measure_cycles=MEASURE_CYCLES, packing=None):
-    """Shake the filled tank at one frequency; returns a :class:`ShakeRun`. ``packing``:
-    a bed from :func:`fill_tank` to start from (filled with at least this run's
-    stiffness, so it only settles further); filled here when None."""
-    t0 = time.perf_counter()
+@dataclass(frozen=True)
+class ShakeScene:
+    """What one shake run starts from (:func:`shake_scene`): the tank ``box``, the
+    stiffness scale, the settled ``packing``, the contact constants ``cc`` and ``model``,
+    the ``motion`` (:class:`~imsbc_tool.scenes.motions.Harmonic`), the shaken time
+    ``duration_s`` [s] (ramp and measured cycles) and the engine's ``sim``."""
+    box: object
+    stiffness_scale: float
+    packing: object
+    cc: object
+    model: object
+    motion: object
+    duration_s: float
+    sim: object
+
+
+def shake_scene(material, fidelity, axis, frequency_hz, amplitude_m=0.10, fill_fraction=0.5,
+                seed=0, measure_cycles=MEASURE_CYCLES, packing=None):
+    """The tank of one :func:`shake` run, filled (``packing`` None: by :func:`fill_tank`
+    at this run's stiffness and ``seed``) and ready to run: a :class:`ShakeScene`. The
+    export to LAMMPS (:mod:`imsbc_tool.export.lammps`) writes the same scene."""
     d = material.diameter_m
     box = tank(SEED_TANK_SCALE, d)
     scale = shake_stiffness_scale(material, fidelity, amplitude_m, frequency_hz, fill_fraction)
@@ -128,15 +143,46 @@ def shake(material, fidelity, axis, frequency_hz, amplitude_m=0.10, fill_fractio
     duration = (RAMP_CYCLES + measure_cycles) * period
     sim = _tank_simulation(packing, cc, model, box, motion.kinematics(duration + period),
                            fidelity)
+    return ShakeScene(box, scale, packing, cc, model, motion, duration, sim)
+
+
+def sample_steps(frequency_hz, dt_s):
+    """Steps between two mass-centre samples of a shake run [-]: SAMPLES_PER_CYCLE a cycle
+    at the time step ``dt_s`` [s], at least one."""
+    period = 1.0 / frequency_hz
+    return max(int(round(period / SAMPLES_PER_CYCLE / dt_s)), 1)
+
+
+def shake_response(time_s, com_x_m, com_y_m, diameter_m, frequency_hz,
+                   measure_cycles=MEASURE_CYCLES):
+    """The response of one shake run (:class:`~imsbc_tool.analysis.response.Response`)
+    from its mass-centre trace relative to the tank (times [s], positions [m], arrays of
+    one length): :func:`~imsbc_tool.analysis.response_amplitude` over ``measure_cycles``
+    whole cycles after the RAMP_CYCLES ramp. The tool's runs and a LAMMPS run read back
+    (:mod:`imsbc_tool.export.lammps_import`) both go through this function."""
+    period = 1.0 / frequency_hz
+    return response_amplitude(time_s, com_x_m, com_y_m, diameter_m, frequency_hz,
+                              start_s=RAMP_CYCLES * period, cycles=measure_cycles)
+
+
+def shake(material, fidelity, axis, frequency_hz, amplitude_m=0.10, fill_fraction=0.5, seed=0,
+          measure_cycles=MEASURE_CYCLES, packing=None):
+    """Shake the filled tank at one frequency; returns a :class:`ShakeRun`. ``packing``:
+    a bed from :func:`fill_tank` to start from (filled with at least this run's
+    stiffness, so it only settles further); filled here when None."""
+    t0 = time.perf_counter()
+    scene = shake_scene(material, fidelity, axis, frequency_hz, amplitude_m, fill_fraction,
+                        seed, measure_cycles, packing)
+    sim = scene.sim
     first = sim.observe()
     rows = [(0.0, first[O_COM_X], first[O_COM_Y])]
-    chunk = max(int(round(period / SAMPLES_PER_CYCLE / sim.dt)), 1)
-    sim.run(chunk, _recorder(rows), t_end_s=duration + chunk * sim.dt)   # one sample past
+    chunk = sample_steps(frequency_hz, sim.dt)
+    sim.run(chunk, _recorder(rows), t_end_s=scene.duration_s + chunk * sim.dt)   # one past
     tr = np.array(rows)
-    resp = response_amplitude(tr[:, 0], tr[:, 1], tr[:, 2], d, frequency_hz,
-                              start_s=RAMP_CYCLES * period, cycles=measure_cycles)
+    resp = shake_response(tr[:, 0], tr[:, 1], tr[:, 2], material.diameter_m, frequency_hz,
+                          measure_cycles)
     return ShakeRun(axis=axis, frequency_hz=float(frequency_hz), amplitude_m=float(amplitude_m),
-                    particles=len(packing.radii_m), response_d=resp.response_d,
+                    particles=len(scene.packing.radii_m), response_d=resp.response_d,
                     response_vertical_d=resp.response_vertical_d,
                     runtime_s=time.perf_counter() - t0,
                     trace={"time_s": tr[:, 0], "com_x_m": tr[:, 1], "com_y_m": tr[:, 2]})

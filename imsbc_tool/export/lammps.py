@@ -21,7 +21,8 @@ once the mass centre has moved a whole bulk-slide distance downslope (or the til
 its end) and tilts one degree further, as the tool's run stops one degree past the onset.
 
 The import, :mod:`.lammps_import`, reads those files back into the tool's onset
-detector, classification and report.
+detector, classification and report. The sway and heave shaking runs (moving walls, the
+tool's response measure) are exported and read back by :mod:`.lammps_shake`.
 """
 import json
 import math
@@ -394,10 +395,13 @@ def export_fidelity(preset="standard", full_box=False, dimension=2, depth_d=None
 
 
 def export(material, test, fidelity, out_dir, seeds=(0,), speed_m_per_s=None,
-           rate_deg_per_s=TILT_RATE_DEG_PER_S, executor=None, progress=None):
-    """Dispatch of ``export-lammps --test``: ``tilt`` (:func:`export_tilt`) or
+           rate_deg_per_s=TILT_RATE_DEG_PER_S, executor=None, progress=None,
+           frequency_hz=None, amplitude_m=0.10, fill_fraction=0.5, measure_cycles=None):
+    """Dispatch of ``export-lammps --test``: ``tilt`` (:func:`export_tilt`),
     ``collision`` (:func:`export_collision`, at the fidelity's stiffness of the tilting
-    box); ``sway`` and ``heave`` are refused (ValueError) with what is missing."""
+    box), ``sway`` or ``heave`` (:func:`.lammps_shake.export_shake`: one run at
+    ``frequency_hz`` [Hz] and ``amplitude_m`` [m], the tank filled to ``fill_fraction``,
+    the first of ``seeds``, ``measure_cycles`` None: the tool's)."""
     if test == "tilt":
         return export_tilt(material, fidelity, seeds, out_dir, rate_deg_per_s=rate_deg_per_s,
                            executor=executor, progress=progress)
@@ -406,7 +410,15 @@ def export(material, test, fidelity, out_dir, seeds=(0,), speed_m_per_s=None,
         return export_collision(material, out_dir, speed_m_per_s=speed_m_per_s,
                                 stiffness_scale=cc.stiffness_scale)
     if test in ("sway", "heave"):
-        raise ValueError(f"--test {test}: not exported yet (the shaking tank's lid and its "
-                         "harmonic body force are not written as a deck); allowed: tilt, "
-                         "collision")
+        from ..experiments.shaking import MEASURE_CYCLES
+        from .lammps_shake import export_shake
+        seeds = [int(s) for s in seeds]
+        if len(seeds) != 1:
+            raise ValueError(f"--fillings {len(seeds)}: --test {test} exports one bed "
+                             "(one seed); allowed: --fillings 1")
+        return export_shake(material, fidelity, test, frequency_hz, out_dir,
+                            amplitude_m=amplitude_m, fill_fraction=fill_fraction,
+                            seed=seeds[0],
+                            measure_cycles=(MEASURE_CYCLES if measure_cycles is None
+                                            else measure_cycles))
     raise ValueError(f"--test {test!r}: must be one of {', '.join(TESTS)}")

@@ -282,6 +282,15 @@ def lammps_export_text(manifest, out):
         return (f"{out}: in.collision, collision.data ({manifest['material']['name']} at "
                 f"{manifest['speed_m_per_s']:g} m/s); run: lmp -in in.collision "
                 f"-log log_collision.lammps")
+    if manifest["test"] in ("sway", "heave"):
+        axis, seed = manifest["test"], manifest["seeds"][0]
+        return (f"{out}: in.{axis}, filling_{seed}.data, export.json, README.md "
+                f"({manifest['material']['name']}, fidelity {manifest['fidelity']['preset']}, "
+                f"{axis} at {manifest['frequency_hz']:g} Hz, {manifest['amplitude_m']:g} m, "
+                f"Gamma = {manifest['gamma']:.3g}); in {out}, run\n  mpirun -np N lmp -in "
+                f"in.{axis} -var seed {seed} -log log_{seed}.lammps\nthen: imsbc-tool "
+                f"import-lammps {out}. Cost: {manifest['particle_steps'][str(seed)]:.3g} "
+                "particle-steps (README.md)")
     runs = "\n".join(f"  mpirun -np N lmp -in in.tilt -var seed {s} -log log_{s}.lammps"
                      for s in manifest["seeds"])
     cost = max(manifest["particle_steps_max"].values())
