@@ -239,3 +239,18 @@ def test_lammps_shake_agrees_with_the_tool_about_the_onset(tmp_path, glass, axis
         assert "its walls moved instead of the tool's container frame" in html
         assert cli.main(["import-lammps", str(tmp_path), "--out", str(tmp_path / "rep")]) == 0
         assert import_lammps(tmp_path).results["heave"]["search"] == "single"
+
+
+def test_export_command_writes_the_shaking_deck(tmp_path, capsys):
+    assert cli.main(["export-lammps", str(GLASS), "--test", "sway", "--fidelity", "quick",
+                     "--frequency-hz", "2.229", "--amplitude-m", str(AMPLITUDE_M),
+                     "--fill-fraction", str(FILL), "--measure-cycles", "2", "--seed", "3",
+                     "--out", str(tmp_path / "s")]) == 0
+    said = capsys.readouterr().out
+    assert "mpirun -np N lmp -in in.sway -var seed 3 -log log_3.lammps" in said
+    assert "particle-steps" in said
+    m = json.loads((tmp_path / "s" / "export.json").read_text())
+    assert (m["test"], m["seeds"], m["frequency_hz"], m["measure_cycles"]) == (
+        "sway", [3], 2.229, 2)
+    deck = (tmp_path / "s" / "in.sway").read_text()
+    assert "fix             shake walls move variable v_u v_zero NULL v_du v_zero NULL" in deck
