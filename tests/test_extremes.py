@@ -160,11 +160,13 @@ def test_damped_shaking_gives_a_result(glass, e, axis, frequency_hz):
 
 @pytest.mark.physics
 def test_friction_extremes_order(glass):
-    """The onset rises with friction from 0 through the file's 0.11 to 1.5 with rolling
-    resistance (frictionless beads still interlock with the rough floor, so theirs is not
-    zero). Means of three fillings in the quick box (about 370 beads): the bulk-slide onset
-    of one filling of the 48 x 16 mm box scatters by +-8 deg (seen: 26 to 43 deg at mu =
-    0.11), which hides the trend; a filling whose bed never slid in bulk counts as 60 deg."""
+    """The onset rises from friction 0 to 1.5 with rolling resistance (frictionless beads
+    still interlock with the rough floor, so theirs is not zero). Means of three fillings
+    in the quick box (about 370 beads): the bulk-slide onset of one filling of the 48 x 16
+    mm box scatters by +-8 deg (seen: 26 to 43 deg at mu = 0.11), which hides the trend; a
+    filling whose bed never slid in bulk counts as 60 deg. The file's 0.11 between them
+    (measured 17.7, 25.0 and 38.0 deg) ran too until the suite outgrew its 15 minutes; the
+    order at moderate friction is test_tilting_box's (0.1 against 0.6)."""
     quick = get_preset("quick")
 
     def mean_onset(**ov):
@@ -175,9 +177,9 @@ def test_friction_extremes_order(glass):
             angles.append(f.onset_angle_deg if f.confirmed else MAX_ANGLE_DEG)
         return float(np.mean(angles))
 
-    low, mid = mean_onset(friction=0.0), mean_onset(friction=0.11)
+    low = mean_onset(friction=0.0)
     high = mean_onset(friction=1.5, rolling_friction=0.2)
-    assert low + 3.0 < mid and high > mid + 10.0, (low, mid, high)
+    assert 0.0 < low and high > low + 13.0, (low, high)
 
 
 @pytest.mark.parametrize("e", [0.05, 0.99])

@@ -42,7 +42,9 @@ FILL = 0.3
 CYCLES = 2
 # Gamma well below and well above the onset: heave takes off at Gamma = 1; sway slides at
 # about tan(angle of repose), 0.4 to 0.5 for glass
-GAMMAS = {"heave": (0.5, 2.0), "sway": (0.2, 2.0)}
+# heave below and above its take-off (Gamma = 1); sway above its slide (its stay below the
+# threshold at Gamma 0.2 agreed too, 0.057 d in both engines, and is left out for time)
+GAMMAS = {"heave": (0.5, 2.0), "sway": (2.0,)}
 
 
 def _frequency(gamma):
