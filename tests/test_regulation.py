@@ -323,3 +323,14 @@ def test_constants():
     for name in C.UNCONFIRMED:
         assert hasattr(C, name)
     assert C.CONE_TO_TILT_CONVERSION is None
+
+
+def test_an_out_of_scope_size_says_which_size_it_is():
+    """Iron ore pellets (12 mm +- 15 %): the size held against the Code's 10 mm is the
+    largest particles', 12 x (1 + 3 x 0.15) = 17.4 mm, and the reason says so beside the
+    declared 12 mm (a reviewer found "17.4 mm" unexplained)."""
+    from imsbc_tool import api
+    a = api.assess("materials/iron_ore_pellets.yaml", tests=["tilt"], jobs=1)
+    reason = a.results["tilt"]["reason"]
+    assert "17.4 mm is not less than 10 mm" in reason
+    assert "the mean 12 mm plus 3 standard deviations (0.15 of the mean)" in reason

@@ -12,6 +12,7 @@ from .. import __version__, contact_theory
 from ..engine import EngineError
 from ..fidelity import Fidelity, get_preset
 from ..regulation import classify, moisture_gate, tilting_box_scope
+from ..regulation.constants import TILT_MAX_PARTICLE_SIZE_MM
 from ..regulation.constants import (GRAIN_CODE_CONTEXT, GROUPS_LIABLE_TO_LIQUEFY,
                                     TILT_RATE_DEG_PER_S)
 from .collision import head_on_collision
@@ -463,6 +464,14 @@ def assess(material, tests=AVAILABLE_TESTS, fidelity="standard",
         d_max_mm = results["material"]["max_diameter_mm"]
         in_scope, reason = tilting_box_scope(d_max_mm, results["material"]["cohesive"])
         if not in_scope:
+            m = results["material"]
+            if d_max_mm >= TILT_MAX_PARTICLE_SIZE_MM and d_max_mm != m["diameter_mm"]:
+                reason += (f" The size is that of the largest particles, "
+                           f"{d_max_mm:.3g} mm: " + (
+                               "the sieve analysis's first sieve that passes everything"
+                               if m.get("size_distribution") else
+                               f"the mean {m['diameter_mm']:.3g} mm plus 3 standard "
+                               f"deviations ({m['diameter_rel_std']:g} of the mean)") + ".")
             results["tilt"] = {"in_scope": False, "reason": reason}
         else:
             jobs_by_test["tilt"] = drivers.submit(
