@@ -132,6 +132,27 @@ def frame_terms(tilt, box):
             "coriolis_at_0p1_m_per_s_m_per_s2": 2.0 * w * 0.1}
 
 
+def deck_preamble(head, dimension, law, skin, dt):
+    """The lines every exported deck of a filled box starts with: the header ``head``, SI
+    units, ``dimension``, spheres read from filling_${seed}.data (cargo type 1, walls
+    WALL_TYPE), the contact ``law``, the neighbour list (``skin`` [m], wall pairs
+    excluded), the step ``dt`` [s] and the cargo's integration."""
+    return [_header(head).rstrip("\n"),
+            "units           si",
+            f"dimension       {dimension}",
+            "atom_style      sphere",
+            "boundary        f f p",
+            "comm_modify     vel yes",
+            "read_data       filling_${seed}.data",
+            "group           cargo type 1",
+            f"group           walls type {WALL_TYPE}",
+            *_law_lines(law),
+            f"neighbor        {_num(skin)} bin",
+            f"neigh_modify    delay 0 every 1 check yes exclude type {WALL_TYPE} {WALL_TYPE}",
+            f"timestep        {_num(dt)}",
+            "fix             integrate cargo nve/sphere"]
+
+
 def _tilt_deck(material, fidelity, law, tilt, box, dt, d, chunk, dimension, notes):
     max_steps = int(math.ceil(tilt.duration_s / dt))
     post_steps = int(math.ceil(POST_ONSET_DEG / tilt.rate_deg_per_s / dt))
@@ -157,20 +178,7 @@ def _tilt_deck(material, fidelity, law, tilt, box, dt, d, chunk, dimension, note
              f"the tilt: {tilt.rate_deg_per_s:g} deg/s (rate ramped in over {tilt.ramp_s:g} s) "
              f"up to {tilt.max_angle_deg:g} deg; stops {POST_ONSET_DEG:g} deg after the mass "
              f"centre moved {bulk_d:g} d downslope (d = {d:.6g} m)"]
-    lines = [_header(head).rstrip("\n"),
-             "units           si",
-             f"dimension       {dimension}",
-             "atom_style      sphere",
-             "boundary        f f p",
-             "comm_modify     vel yes",
-             "read_data       filling_${seed}.data",
-             "group           cargo type 1",
-             f"group           walls type {WALL_TYPE}",
-             *_law_lines(law),
-             f"neighbor        {_num(skin)} bin",
-             f"neigh_modify    delay 0 every 1 check yes exclude type {WALL_TYPE} {WALL_TYPE}",
-             f"timestep        {_num(dt)}",
-             "fix             integrate cargo nve/sphere"]
+    lines = deck_preamble(head, dimension, law, skin, dt)
     if dimension == 2:
         lines.append("fix             plane cargo enforce2d")
     lines += [f"variable        theta equal \"{tilt_angle_expression(tilt)}\"",

@@ -43,8 +43,8 @@ from ..experiments.shaking import (DEFAULT_THRESHOLD_D, DOMAIN_MARGIN_D, MEASURE
                                    MIN_BED_LAYERS, RAMP_CYCLES, SAMPLES_PER_CYCLE, gamma,
                                    frequency_for_gamma, sample_steps, shake_response,
                                    shake_scene, tank)
-from .lammps import (EXPORT_SCHEMA, LAMMPS_RATE_PER_CORE, MANIFEST, RUN_OUTPUTS, WALL_TYPE,
-                     _check_dir, _header, _law_lines, _num, data_text)
+from .lammps import (EXPORT_SCHEMA, LAMMPS_RATE_PER_CORE, MANIFEST, RUN_OUTPUTS,
+                     _check_dir, _num, data_text, deck_preamble)
 from .lammps_law import granular_law
 
 AXES = ("sway", "heave")
@@ -135,20 +135,7 @@ def _shake_deck(material, fidelity, law, axis, frequency_hz, amplitude_m, fill_f
              f"response (the import): half the peak-to-peak of the tank-frame mass centre "
              f"over the cycles after the ramp, in d = {d:.6g} m; the tool's take-off "
              f"threshold {DEFAULT_THRESHOLD_D[axis]:g} d ({axis})"]
-    lines = [_header(head).rstrip("\n"),
-             "units           si",
-             "dimension       2",
-             "atom_style      sphere",
-             "boundary        f f p",
-             "comm_modify     vel yes",
-             "read_data       filling_${seed}.data",
-             "group           cargo type 1",
-             f"group           walls type {WALL_TYPE}",
-             *_law_lines(law),
-             f"neighbor        {_num(skin)} bin",
-             f"neigh_modify    delay 0 every 1 check yes exclude type {WALL_TYPE} {WALL_TYPE}",
-             f"timestep        {_num(dt)}",
-             "fix             integrate cargo nve/sphere",
+    lines = [*deck_preamble(head, 2, law, skin, dt),
              "fix             plane cargo enforce2d",
              f"fix             gravity cargo gravity {_num(STANDARD_GRAVITY)} vector 0.0 -1.0 "
              "0.0",
