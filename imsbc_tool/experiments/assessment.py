@@ -12,9 +12,8 @@ from .. import __version__, contact_theory
 from ..engine import EngineError
 from ..fidelity import Fidelity, get_preset
 from ..regulation import classify, moisture_gate, tilting_box_scope
-from ..regulation.constants import TILT_MAX_PARTICLE_SIZE_MM
 from ..regulation.constants import (GRAIN_CODE_CONTEXT, GROUPS_LIABLE_TO_LIQUEFY,
-                                    TILT_RATE_DEG_PER_S)
+                                    TILT_MAX_PARTICLE_SIZE_MM, TILT_RATE_DEG_PER_S)
 from .collision import head_on_collision
 from .executors import LOST, WORKER_LOST_MESSAGE, process_pool, stop_workers, worker_processes
 from .shaking import (MIN_BED_LAYERS, SEED_FIGURE_FREQUENCIES_HZ, critical_frequency_search,
