@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lammps_run import LMP, mpirun, need_lammps
+
 from imsbc_tool import cli, contact_theory
 from imsbc_tool.api import Assessment
 from imsbc_tool.engine import EngineError
@@ -33,30 +35,9 @@ from imsbc_tool.scenes.packing import fill_box
 
 ROOT = Path(__file__).resolve().parent.parent
 GLASS = ROOT / "materials" / "glass_beads.yaml"
-LMP = shutil.which("lmp")
-MPIRUN = shutil.which("mpirun")
 # a box of about 90 grains (half quick's scale) tilted at 6 deg/s: seconds in either engine
 SMALL = replace(get_preset("quick"), box_scale=0.08)
 SMALL_RATE_DEG_PER_S = 6.0
-
-
-def _need_lammps():
-    """Skip without lmp and mpirun, except in CI (CI or IMSBC_REQUIRE_LAMMPS=1): fail."""
-    if LMP and MPIRUN:
-        return
-    if os.environ.get("CI") or os.environ.get("IMSBC_REQUIRE_LAMMPS") == "1":
-        pytest.fail("CI / IMSBC_REQUIRE_LAMMPS=1 but no lmp and mpirun on PATH "
-                    "(.ci/run installs Debian's lammps and openmpi-bin)")
-    pytest.skip("LAMMPS not installed (.ci/run installs it)")
-
-
-def _mpirun(ranks):
-    """mpirun with Open MPI's defaults (ranks bound to cores, polling): on this shared
-    2-core machine the small tilt took 14 s so, 70 s unbound and 367 s with
-    mpi_yield_when_idle (every message then waits for the scheduler)."""
-    root = ["--allow-run-as-root"] if hasattr(os, "geteuid") and os.geteuid() == 0 else []
-    over = ["--oversubscribe"] if (os.cpu_count() or 1) < ranks else []
-    return [MPIRUN, "-np", str(ranks), *root, *over]
 
 
 @pytest.fixture(scope="module")
@@ -257,7 +238,7 @@ def test_lammps_collision_gives_the_materials_restitution(tmp_path, glass):
     """Two mean glass beads head-on at the reference speed, in LAMMPS with the mapped law
     at quick's softened modulus: e within 2 % of the material's 0.83 and within 0.5 % of
     the ODE solve of the tool's law."""
-    _need_lammps()
+    need_lammps()
     _, cc, _ = box_scene(glass, get_preset("quick"))
     manifest = export_collision(glass, tmp_path, stiffness_scale=cc.stiffness_scale)
     subprocess.run([LMP, "-in", "in.collision", "-log", "log_collision.lammps", "-screen",
@@ -273,11 +254,11 @@ def test_lammps_tilt_under_mpirun_gives_the_tools_onset(small_export, tmp_path, 
     an onset confirmed in bulk, 2 ranks in the provenance, and within 3 deg of the tool's
     own tilt of the same packing (measured: 29.0 deg LAMMPS, 28.8 deg the tool, the same
     first slip at 20.3 deg; glass fillings spread by several degrees)."""
-    _need_lammps()
+    need_lammps()
     src, _ = small_export
     folder = tmp_path / "run"
     shutil.copytree(src, folder)
-    subprocess.run(_mpirun(2) + [LMP, "-in", "in.tilt", "-var", "seed", "0", "-log",
+    subprocess.run(mpirun(2) + [LMP, "-in", "in.tilt", "-var", "seed", "0", "-log",
                                  "log_0.lammps", "-screen", "none"], cwd=folder, check=True,
                    timeout=300, env=dict(os.environ, OMP_NUM_THREADS="1"))
     results, _ = import_tilt(folder)

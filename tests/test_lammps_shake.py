@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lammps_run import LMP, mpirun, need_lammps
+
 from imsbc_tool import cli
 from imsbc_tool.api import Assessment, import_lammps
 from imsbc_tool.experiments.shaking import (DEFAULT_THRESHOLD_D, fill_tank,
@@ -34,37 +36,18 @@ from imsbc_tool.scenes.motions import Harmonic
 
 ROOT = Path(__file__).resolve().parent.parent
 GLASS = ROOT / "materials" / "glass_beads.yaml"
-LMP = shutil.which("lmp")
-MPIRUN = shutil.which("mpirun")
 QUICK = get_preset("quick")
 AMPLITUDE_M = 0.01
 FILL = 0.3
 CYCLES = 2
-# Gamma well below and well above the onset: heave takes off at Gamma = 1; sway slides at
-# about tan(angle of repose), 0.4 to 0.5 for glass
-# heave below and above its take-off (Gamma = 1); sway above its slide (its stay below the
+# Gamma well away from the onset: heave below and above its take-off (Gamma = 1); sway
+# above its slide (about tan(angle of repose), 0.4 to 0.5 for glass; its stay below the
 # threshold at Gamma 0.2 agreed too, 0.057 d in both engines, and is left out for time)
 GAMMAS = {"heave": (0.5, 2.0), "sway": (2.0,)}
 
 
 def _frequency(gamma):
     return round(frequency_for_gamma(AMPLITUDE_M, gamma), 3)
-
-
-def _need_lammps():
-    """Skip without lmp and mpirun, except in CI (CI or IMSBC_REQUIRE_LAMMPS=1): fail."""
-    if LMP and MPIRUN:
-        return
-    if os.environ.get("CI") or os.environ.get("IMSBC_REQUIRE_LAMMPS") == "1":
-        pytest.fail("CI / IMSBC_REQUIRE_LAMMPS=1 but no lmp and mpirun on PATH "
-                    "(.ci/run installs Debian's lammps and openmpi-bin)")
-    pytest.skip("LAMMPS not installed (.ci/run installs it)")
-
-
-def _mpirun(ranks):
-    root = ["--allow-run-as-root"] if hasattr(os, "geteuid") and os.geteuid() == 0 else []
-    over = ["--oversubscribe"] if (os.cpu_count() or 1) < ranks else []
-    return [MPIRUN, "-np", str(ranks), *root, *over]
 
 
 @pytest.fixture(scope="module")
@@ -195,7 +178,7 @@ def test_import_names_what_is_missing(heave_export, tmp_path):
 # --- LAMMPS itself: the same tank shaken by the other engine -------------------------------
 
 def _run_lammps(folder, axis, ranks=1):
-    cmd = ([LMP] if ranks == 1 else _mpirun(ranks) + [LMP]) + [
+    cmd = ([LMP] if ranks == 1 else mpirun(ranks) + [LMP]) + [
         "-in", f"in.{axis}", "-var", "seed", "0", "-log", "log_0.lammps", "-screen", "none"]
     subprocess.run(cmd, cwd=folder, check=True, timeout=120,
                    env=dict(os.environ, OMP_NUM_THREADS="1"))
@@ -209,7 +192,7 @@ def test_lammps_shake_agrees_with_the_tool_about_the_onset(tmp_path, glass, axis
     0.1 d vertical: take-off; sway 1 d horizontal: the bed's slide), far from it, and
     close to each other. Measured (LAMMPS / tool, d): heave Gamma 0.5 0.0083 / 0.0083,
     Gamma 2 2.433 / 2.426; sway Gamma 0.2 0.057 / 0.057, Gamma 2 2.81 / 3.08."""
-    _need_lammps()
+    need_lammps()
     f = _frequency(gamma)
     export_shake(glass, QUICK, axis, f, tmp_path, amplitude_m=AMPLITUDE_M,
                  fill_fraction=FILL, seed=0, measure_cycles=CYCLES)
