@@ -1,11 +1,14 @@
 """Head-on collision of two mean particles: the engine's restitution, contact time and
 largest overlap beside the independent ODE solve of :mod:`imsbc_tool.contact_theory`."""
+import copy
 from dataclasses import dataclass
 
 from .. import contact_theory
 from ..engine import Simulation
-from ..engine.config import DEFAULT_DT_FRACTION, RAYLEIGH_FRACTION
+from ..engine.config import DEFAULT_DT_FRACTION, O_MAX_OVERLAP, RAYLEIGH_FRACTION
 from ..scenes import material_contact
+
+CHUNK_STEPS = 200   # steps advanced at once inside a contact (see head_on_collision)
 
 
 @dataclass(frozen=True)
@@ -55,33 +58,56 @@ def head_on_collision(material, speed_m_per_s, stiffness_scale=1.0,
     sim = make(0.75 * speed_m_per_s * make(0.0).dt)
     a = cc.damping_a_s
 
-    def gauges():
+    def gauges(sim):
         xi = 2 * r - (sim.pos[1, 0] - sim.pos[0, 0])
         xi_dot = sim.vel[0, 0] - sim.vel[1, 0]
         return xi, xi + a * xi_dot
 
-    t_prev, (xi_prev, f_prev) = sim.t, gauges()
-    t_start = t_end = None
-    xi_max = 0.0
-    steps = 0
     limit = int(20 * contact_theory.hertz_contact_time_s(
         cc.k_mean_n_per_m1p5, cc.m_eff_mean_kg, speed_m_per_s) / sim.dt) + 1000
+    # (time, overlap, force gauge) of the last step, the contact's start and end times,
+    # the largest overlap and the steps taken
+    watch = {"prev": (sim.t, *gauges(sim)), "t_start": None, "t_end": None, "xi_max": 0.0,
+             "steps": 0}
 
-    def watch(sim, obs):
-        """Find the contact's start and end after every step; stop at its end."""
-        nonlocal t_prev, xi_prev, f_prev, t_start, t_end, xi_max, steps
-        steps += 1
-        t, (xi, f) = sim.t, gauges()
-        if t_start is None and xi > 0 >= xi_prev:
-            t_start = _crossing(t_prev, t, xi_prev, xi)
-        if t_start is not None:
-            xi_max = max(xi_max, xi)
-            if f <= 0 < f_prev and t > t_start:
-                t_end = _crossing(t_prev, t, f_prev, f)
-        t_prev, xi_prev, f_prev = t, xi, f
-        return t_end is not None or steps >= limit
+    def step(sim):
+        """One step; find the contact's start and end (interpolated within the step)."""
+        sim.advance(1)
+        watch["steps"] += 1
+        t, (xi, f) = sim.t, gauges(sim)
+        t_prev, xi_prev, f_prev = watch["prev"]
+        if watch["t_start"] is None and xi > 0 >= xi_prev:
+            watch["t_start"] = _crossing(t_prev, t, xi_prev, xi)
+        if watch["t_start"] is not None:
+            watch["xi_max"] = max(watch["xi_max"], xi)
+            if f <= 0 < f_prev and t > watch["t_start"]:
+                watch["t_end"] = _crossing(t_prev, t, f_prev, f)
+        watch["prev"] = (t, xi, f)
 
-    sim.run(1, watch)
+    while watch["t_start"] is None and watch["steps"] < limit:
+        step(sim)
+    # Inside the contact, CHUNK_STEPS steps at a time (a step's Python overhead is 100x
+    # the two particles' arithmetic); the chunk in which the contact ends is rewound and
+    # stepped one step at a time, so every number is that of the step-by-step run (to
+    # round-off: a chunk's velocity Verlet differs from single steps in the last digits).
+    while watch["t_end"] is None and watch["steps"] < limit:
+        n = min(CHUNK_STEPS, limit - watch["steps"])
+        before, watched = copy.deepcopy(sim), dict(watch)
+        obs = sim.advance(n)
+        xi, f = gauges(sim)
+        if xi > 0 and f > 0:          # still pressed together: the contact goes on
+            watch.update(prev=(sim.t, xi, f), steps=watch["steps"] + n,
+                         xi_max=max(watch["xi_max"], obs[O_MAX_OVERLAP] * 2 * r))
+            continue
+        sim = before
+        watch.clear()
+        watch.update(watched)
+        for _ in range(n):
+            step(sim)
+            if watch["t_end"] is not None:
+                break
+    t_start, t_end, xi_max, steps = (watch[k] for k in ("t_start", "t_end", "xi_max",
+                                                         "steps"))
     if t_end is None:
         raise RuntimeError("the collision did not end within 20 contact times")
     sim.advance(5)   # the pair separates; the relative velocity is then constant
