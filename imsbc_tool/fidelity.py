@@ -64,7 +64,11 @@ class Fidelity:
     the Code's 600 mm, or None: the seed's fixed 192 x 64 mm tank (:meth:`tank_scale_for`);
     search_tolerance_hz: the width of a critical-frequency search's final bracket [Hz]
     (its frequency is the bracket's midpoint, within half of it); sway_pair_rel: the
-    half-width of an anchored sway search's first pair, relative to its anchor [-].
+    half-width of an anchored sway search's first pair, relative to its anchor [-];
+    heave_pair_rel: the upper point of an anchored heave search's first pair above Gamma
+    = 1's frequency, relative to it [-], or None: one final bracket
+    (``search_tolerance_hz``) above it, so that a first pair that brackets the crossing
+    is the final bracket (``shaking.heave_pair_rel``).
     """
     name: str
     overlap_bound: float | None
@@ -85,6 +89,7 @@ class Fidelity:
     tank_length_d: float | None = None
     search_tolerance_hz: float = DEFAULT_SEARCH_TOLERANCE_HZ
     sway_pair_rel: float = DEFAULT_SWAY_PAIR_REL
+    heave_pair_rel: float | None = None
 
     def __post_init__(self):
         for what, x in (("box_scale", self.box_scale), ("box_length_d", self.box_length_d),
@@ -105,6 +110,11 @@ class Fidelity:
                     and math.isfinite(x) and 0 < x < hi):
                 raise ValueError(f"Fidelity.{what} = {x!r}: must be a number above 0"
                                  + ("" if hi == math.inf else f" and below {hi:g}"))
+        x = self.heave_pair_rel
+        if x is not None and not (isinstance(x, (int, float)) and not isinstance(x, bool)
+                                  and math.isfinite(x) and 0 < x < 1):
+            raise ValueError(f"Fidelity.heave_pair_rel = {x!r}: must be None or a number "
+                             "above 0 and below 1")
         if self.search not in SEARCHES:
             raise ValueError(f"Fidelity.search = {self.search!r}: must be one of "
                              f"{', '.join(SEARCHES)}")

@@ -505,29 +505,27 @@ def test_assess_heave_section(tmp_path, monkeypatch):
 
 
 @pytest.mark.physics
-def test_anchored_heave_search_brackets_take_off_from_two_runs(tmp_path, monkeypatch):
-    """Quick's anchored heave search with a 0.2 Hz tolerance: the pair Gamma = 1 and 5 %
-    above it in frequency (Gamma = 1.10) brackets the bed's take-off in one batch (the bed
-    stays on the floor at Gamma = 1, as the single inelastic mass does), no seed-figure
-    frequency is run, and the report renders with every variable it reads (no trace
-    figure)."""
+def test_anchored_heave_search_brackets_take_off_from_two_runs(tmp_path):
+    """Quick's anchored heave search: the pair Gamma = 1 and one final bracket (quick's
+    0.06 Hz) above it brackets the bed's take-off in one batch of two runs (the bed stays
+    on the floor at Gamma = 1, as the single inelastic mass does; it has taken off at
+    Gamma = 1.08), and is the final bracket: no further run, no seed-figure frequency,
+    and the report renders with every variable it reads (no trace figure)."""
     from imsbc_tool import api
-    from imsbc_tool.experiments import assessment
     from imsbc_tool.fidelity import get_preset
-    orig = assessment.critical_frequency_search
-    monkeypatch.setattr(assessment, "critical_frequency_search",
-                        lambda *a, **kw: orig(*a, **kw, tolerance_hz=0.2))
-    assert get_preset("quick").search == "anchored"
+    quick = get_preset("quick")
+    assert quick.search == "anchored" and quick.heave_pair_rel is None
     a = api.assess(GLASS, tests=["heave"], fidelity="quick", jobs=2, fill_fraction=0.4)
     heave = a.results["heave"]
     f_1 = heave["theory_frequency_hz"]
+    f_up = f_1 + quick.search_tolerance_hz
     assert heave["search"] == "anchored" and heave["search_anchor_hz"] == pytest.approx(f_1)
     assert heave["search_anchor_gamma"] == pytest.approx(1.0)
-    assert heave["search_pair_rel"] == [0.0, 0.05]
-    assert [p["frequency_hz"] for p in heave["sweep"]] == pytest.approx([f_1, 1.05 * f_1])
+    assert heave["search_pair_rel"] == pytest.approx([0.0, quick.search_tolerance_hz / f_1])
+    assert [p["frequency_hz"] for p in heave["sweep"]] == pytest.approx([f_1, f_up])
     low, high = heave["sweep"]
     assert low["response_vertical_d"] <= 0.1 < high["response_vertical_d"]
-    assert heave["bracket_hz"] == pytest.approx([f_1, 1.05 * f_1])
+    assert heave["bracket_hz"] == pytest.approx([f_1, f_up])
     out = tmp_path / "anchored"
     a.save(out)
     assert (out / "index.html").exists() and not list(out.glob("heave_*hz.csv"))
@@ -572,6 +570,7 @@ def test_cli_vary_repeats_for_several_knobs(tmp_path, stand_in):
     (["--vary", "dt_fraction=-1"], "must be a positive number"),
     (["--vary", "integrator=euler"], "is not one of verlet, gear"),
     (["--vary", "sway_pair_rel=1.5"], "must be below 1"),
+    (["--vary", "heave_pair_rel=1.0"], "must be below 1"),
     (["--vary", "search_tolerance_hz=0"], "must be a positive number"),
     (["--presets", "best"], "not a preset"),
     (["--reference", "box_scale=x"], "is not a float"),

@@ -316,7 +316,8 @@ def test_report_names_the_rule_that_found_the_fillings_not_limiting(stored_resul
 
 @pytest.mark.parametrize("rel, words", [
     (None, "a pair 5 % either side"),              # a results.json from before the key
-    ([0.0, 0.05], "the anchor and 5 % above it"),  # heave
+    ([0.0, 0.05], "the anchor and 5 % above it"),  # heave before the tolerance-wide pair
+    ([0.0, 0.06 / 1.576088], "the anchor and 3.81 % above it"),  # heave at quick
     ([0.1, 0.1], "a pair 10 % either side"),       # sway at quick
     ([0.1, 0.05], "a pair 10 % below and 5 % above")])
 def test_the_report_words_an_anchored_searchs_first_pair(rel, words):

@@ -151,7 +151,8 @@ def test_tank_in_grain_diameters():
 
 
 def test_fidelity_refuses_bad_search_settings():
-    """search_tolerance_hz must be a positive number, sway_pair_rel a number in (0, 1)."""
+    """search_tolerance_hz must be a positive number, sway_pair_rel a number in (0, 1),
+    heave_pair_rel None or a number in (0, 1)."""
     import dataclasses
     import re
     quick = get_preset("quick")
@@ -163,6 +164,11 @@ def test_fidelity_refuses_bad_search_settings():
         with pytest.raises(ValueError, match=re.escape(
                 f"Fidelity.sway_pair_rel = {bad!r}: must be a number above 0 and below 1")):
             dataclasses.replace(quick, sway_pair_rel=bad)
+    for bad in (0.0, 1.0, float("nan"), True, "0.05"):
+        with pytest.raises(ValueError, match=re.escape(
+                f"Fidelity.heave_pair_rel = {bad!r}: must be None or a number above 0 and "
+                "below 1")):
+            dataclasses.replace(quick, heave_pair_rel=bad)
 
 
 def test_assess_tank_length_flag_and_bed_too_shallow(tmp_path, capsys):

@@ -14,8 +14,11 @@ tilting box is (:func:`.tilting_box.in_depth`): a periodic slab of ``fidelity.de
 mean diameters, or closed by front and back walls (``fidelity.side_walls``). The motion
 and the response are the same: sway along x, heave along y, the mass centre's x and y.
 """
+import json
 import math
+import threading
 import time
+from concurrent.futures import Future
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -109,6 +112,43 @@ def fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale):
     return fill_box(box, material.sizes, cc.density_kg_per_m3, model,
                     np.random.default_rng(seed), strike_height_m=fill_fraction * box.height_m,
                     **fidelity.engine_options())
+
+
+# The beds filled by fill_tank_once, by their arguments: the sway and heave searches of an
+# assessment shake the same bed (the same tank, seed and contacts), filled once. A few are
+# kept (a batch assesses one material after another).
+_FILLED = {}
+_FILLED_KEEP = 4
+_FILLED_LOCK = threading.Lock()
+
+
+def fill_tank_once(material, fidelity, fill_fraction, seed, stiffness_scale):
+    """:func:`fill_tank`, computed once for the same arguments: a caller that asks while
+    another is filling the same bed (the other search's driver thread) waits for that
+    packing. A fill that fails is not kept (each caller gets its error). The packing is
+    shared: a Simulation copies the positions it starts from, so nothing changes it."""
+    from ..storage import material_key
+    key = json.dumps([material_key(material), fidelity.todict(), float(fill_fraction),
+                      int(seed), float(stiffness_scale)], sort_keys=True, default=str)
+    with _FILLED_LOCK:
+        future = _FILLED.get(key)
+        mine = future is None
+        if mine:
+            future = _FILLED[key] = Future()
+            while len(_FILLED) > _FILLED_KEEP:
+                del _FILLED[next(iter(_FILLED))]
+    if not mine:
+        return future.result()
+    try:
+        packing = fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale)
+    except BaseException as exc:
+        with _FILLED_LOCK:
+            if _FILLED.get(key) is future:
+                del _FILLED[key]
+        future.set_exception(exc)
+        raise
+    future.set_result(packing)
+    return packing
 
 
 def _tank_simulation(packing, cc, model, box, kinematics, fidelity):
@@ -236,15 +276,26 @@ DEFAULT_THRESHOLD_D = {"heave": 0.1, "sway": 1.0}
 # tan(angle of repose) 0.96 to 1.02 in the committed reports) lie within 20 % of the 1.076
 # Hz of 25 deg: two steps out from a -+ 5 % pair at most, one from quick's -+ 10 %.
 SWAY_ANCHOR_ANGLE_DEG = 25.0
-# The first pair of an anchored heave search, relative to Gamma = 1's frequency (below,
-# above) [-]: the anchor itself and 5 % above it. A bed cannot take off below Gamma = 1
-# (the single inelastic mass; the bed's vertical response there is 0.01-0.03 d, contact
-# elasticity, against the 0.1 d threshold), and the crossing lies 1-2 % above it in
-# frequency (1.59 to 1.61 Hz against 1.576 Hz for acetate, glass and wheat in the
-# committed reports, A = 0.1 m), so the pair brackets it with the lower point on the
-# physics' bound. Should the bed respond above the threshold at Gamma = 1, the search
-# steps lower as from any pair.
-HEAVE_ANCHOR_PAIR_REL = (0.0, 0.05)
+# The first pair of an anchored heave search: Gamma = 1's frequency and one final bracket
+# (the search's tolerance) above it. A bed cannot take off below Gamma = 1 (the single
+# inelastic mass; the bed's vertical response there is 0.01-0.03 d, contact elasticity,
+# against the 0.1 d threshold), and the crossing lies 1-2 % above it in frequency (1.59 to
+# 1.61 Hz against 1.576 Hz for acetate, glass and wheat in the committed reports, A = 0.1
+# m), inside quick's 0.06 Hz (3.8 %): the pair brackets it with the lower point on the
+# physics' bound, and is then the final bracket, one round of two runs. (It was the anchor
+# and 5 % above, whose bracket needed one more run: reports/trade/*_quick_heave_pair/.)
+# Should the bed respond above the threshold at Gamma = 1, the search steps lower, and
+# should it not at the upper point, higher, as from any pair.
+
+
+def heave_pair_rel(fidelity, anchor_hz, tolerance_hz):
+    """(below, above) of an anchored heave search's first pair relative to its anchor
+    ``anchor_hz`` [Hz] (Gamma = 1): (0, ``fidelity.heave_pair_rel``), or with that None
+    (0, ``tolerance_hz`` / anchor), the search's final bracket (at most 0.5)."""
+    above = fidelity.heave_pair_rel
+    if above is None:
+        above = min(tolerance_hz / anchor_hz, 0.5)
+    return (0.0, above)
 
 
 def anchor_frequency_hz(axis, amplitude_m):
@@ -299,7 +350,7 @@ def critical_frequency_search(material, fidelity, axis, amplitude_m=0.10, fill_f
     exceeds ``threshold_d`` [d]: a coarse sweep in parallel, then bisection (see
     :func:`.frequency_search.critical_frequency`), or, for ``fidelity.search ==
     "anchored"`` and no explicit ``coarse_hz``, from :func:`anchor_frequency_hz`
-    (clipped to the range): heave from the pair HEAVE_ANCHOR_PAIR_REL, sway from the
+    (clipped to the range): heave from the pair :func:`heave_pair_rel`, sway from the
     anchor -+ ``fidelity.sway_pair_rel``. ``tolerance_hz`` [Hz], the final bracket's
     width: default ``fidelity.search_tolerance_hz``. Returns
     (Search, {f: ShakeRun})."""
@@ -314,19 +365,22 @@ def critical_frequency_search(material, fidelity, axis, amplitude_m=0.10, fill_f
     thr = DEFAULT_THRESHOLD_D[axis] if threshold_d is None else float(threshold_d)
     # one bed for every frequency, filled with the stiffest contacts the search needs (at
     # f_max), so that the runs differ by their frequency alone
-    packing = fill_tank(material, fidelity, fill_fraction, seed, shake_stiffness_scale(
+    packing = fill_tank_once(material, fidelity, fill_fraction, seed, shake_stiffness_scale(
         material, fidelity, amplitude_m, f_max_hz, fill_fraction))
+    tol = fidelity.search_tolerance_hz if tolerance_hz is None else tolerance_hz
+    anchor = (min(max(anchor_frequency_hz(axis, amplitude_m), f_min_hz), f_max_hz)
+              if anchored else None)
     search = critical_frequency(
         _ShakeAt(material, fidelity, axis, float(amplitude_m), float(fill_fraction), int(seed),
                  packing, checkpoints),
         f_min_hz, f_max_hz, thr, executor=executor,
-        tolerance_hz=fidelity.search_tolerance_hz if tolerance_hz is None else tolerance_hz,
-        anchor_rel=HEAVE_ANCHOR_PAIR_REL if axis == "heave" else fidelity.sway_pair_rel,
+        tolerance_hz=tol,
+        anchor_rel=(heave_pair_rel(fidelity, anchor, tol) if axis == "heave" and anchored
+                    else fidelity.sway_pair_rel),
         points_per_round=points_per_round, value=_component(axis),
         coarse_hz=default_coarse if coarse_hz is None else coarse_hz,
         coarse_batch=len(SEED_FIGURE_FREQUENCIES_HZ) if default_coarse else None,
-        anchor_hz=(min(max(anchor_frequency_hz(axis, amplitude_m), f_min_hz), f_max_hz)
-                   if anchored else None))
+        anchor_hz=anchor)
     return search, dict(search.runs)
 
 

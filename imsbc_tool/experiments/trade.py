@@ -46,6 +46,9 @@ KNOBS = {
     "sway_pair_rel": ("fidelity", float, None,
                       "an anchored sway search's first pair, anchor -+ this fraction (the "
                       "presets': 0.10 quick, 0.05 otherwise; below 1)"),
+    "heave_pair_rel": ("fidelity", float, None,
+                       "an anchored heave search's first pair: Gamma = 1 and this fraction "
+                       "above it (the presets': one final bracket above it; below 1)"),
     "rate_deg_per_s": ("assess", float, None, "tilt rate [deg/s]"),
     "pretilt_until_deg": ("fidelity", float, None,
                           "fast approach up to this tilt [deg] (0: the test rate throughout)"),
@@ -98,6 +101,9 @@ def knob_variant(knob, value, base, label=None):
     if knob == "sway_pair_rel" and not value < 1:
         raise ValueError(f"knob sway_pair_rel: {value!r} must be below 1 (the pair is the "
                          "anchor -+ this fraction of it)")
+    if knob == "heave_pair_rel" and not value < 1:
+        raise ValueError(f"knob heave_pair_rel: {value!r} must be below 1 (the pair's "
+                         "upper point is the anchor x (1 + this fraction))")
     if label is None:
         label = f"{knob}={value:g}" if kind in (float, int) else f"{knob}={value}"
     return Variant(label, base, knob, value)
