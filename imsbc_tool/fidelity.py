@@ -173,7 +173,14 @@ class Fidelity:
         return min(1.0, self.tank_length_d * diameter_m / BOX_LENGTH_M)
 
     def todict(self):
-        return asdict(self)
+        """The settings as a dictionary (results.json, checkpoint and trade-row keys).
+        heave_pair_rel is left out where it has no effect (its default None without an
+        anchored search), so the keys of a sweep's rows and checkpoints are those they
+        had before the setting existed, and ``--resume`` still finds them."""
+        d = asdict(self)
+        if self.heave_pair_rel is None and self.search != "anchored":
+            del d["heave_pair_rel"]
+        return d
 
     def engine_options(self):
         """This fidelity's engine settings, as keywords of Simulation and fill_box."""

@@ -68,3 +68,20 @@ def test_elastic_contact_duration_is_hertz(speed):
     assert r.restitution == pytest.approx(1.0, abs=1e-3)
     xi_max = (1.25 * m_eff * speed ** 2 / k) ** 0.4     # energy balance, elastic
     assert r.max_overlap_m == pytest.approx(xi_max, rel=1e-2)
+
+
+@pytest.mark.parametrize("integrator", ["verlet", "gear"])
+@pytest.mark.parametrize("speed", [0.03, 1.0])
+def test_collision_in_chunks_is_the_collision_step_by_step(monkeypatch, integrator, speed):
+    """Inside the contact the collision advances CHUNK_STEPS steps at a time and steps the
+    chunk in which the contact ends again one step at a time: the same restitution,
+    contact time, largest overlap and step count as advancing one step per call
+    (CHUNK_STEPS = 1), at soft contacts where a contact lasts thousands of steps."""
+    from imsbc_tool.experiments import collision
+    material = load_material(ACETATE)
+    chunked = head_on_collision(material, speed, stiffness_scale=0.01, integrator=integrator)
+    monkeypatch.setattr(collision, "CHUNK_STEPS", 1)
+    single = head_on_collision(material, speed, stiffness_scale=0.01, integrator=integrator)
+    assert chunked.steps == single.steps > 600     # the contact spans several chunks
+    for key in ("restitution", "contact_time_s", "max_overlap_m"):
+        assert getattr(chunked, key) == pytest.approx(getattr(single, key), rel=1e-9), key

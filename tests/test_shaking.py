@@ -210,3 +210,61 @@ def test_a_tank_that_cannot_be_shaken_is_refused_before_any_run(argv, said, tmp_
                             "--fidelity", "quick", "--out", str(out)] + argv) == 2
     assert said in capsys.readouterr().err
     assert not (out / "results.json").exists()
+
+
+def test_an_assessments_two_searches_fill_their_bed_once(monkeypatch):
+    """SharedFills: two threads asking for the same bed at once get the one packing
+    filled once; other arguments fill another bed; a fill that fails gives every waiting
+    caller its error and is not kept (the next call fills again)."""
+    import threading
+    import time
+    from imsbc_tool.engine import EngineError
+    from imsbc_tool.experiments import shaking
+    calls, fail = [], []
+
+    def slow_fill(material, fidelity, fill_fraction, seed, scale):
+        calls.append(seed)
+        time.sleep(0.3)
+        if fail:
+            raise EngineError("stand-in failure", kind="overlap")
+        return object()
+
+    monkeypatch.setattr(shaking, "fill_tank", slow_fill)
+    material, quick = load_material("materials/glass_beads.yaml"), get_preset("quick")
+    fills = shaking.SharedFills()
+
+    def both(seed):
+        got = []
+
+        def ask():
+            try:
+                got.append(fills.fill(material, quick, 0.5, seed, 1e-3))
+            except EngineError as exc:
+                got.append(exc)
+        threads = [threading.Thread(target=ask) for _ in range(2)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        return got
+
+    first = both(0)
+    assert calls == [0] and first[0] is first[1]
+    assert fills.fill(material, quick, 0.5, 0, 1e-3) is first[0] and calls == [0]
+    assert both(1)[0] is not first[0] and calls == [0, 1]
+    fail.append(True)
+    failed = both(2)
+    assert calls == [0, 1, 2] and all(isinstance(x, EngineError) for x in failed)
+    assert isinstance(both(2)[0], EngineError) and calls == [0, 1, 2, 2]
+
+
+def test_the_heave_pair_setting_is_in_the_keys_only_where_it_acts():
+    """Fidelity.todict() (results.json, checkpoint and trade-row keys) has heave_pair_rel
+    where an anchored search uses it or it is set, and not for a sweep at its default, so
+    a sweep's stored rows and checkpoints keep the keys they had before it existed."""
+    import dataclasses
+    standard, quick = get_preset("standard"), get_preset("quick")
+    assert standard.search == "sweep" and "heave_pair_rel" not in standard.todict()
+    assert quick.todict()["heave_pair_rel"] is None
+    assert "heave_pair_rel" in dataclasses.replace(standard, search="anchored").todict()
+    assert dataclasses.replace(standard, heave_pair_rel=0.05).todict()["heave_pair_rel"] == 0.05

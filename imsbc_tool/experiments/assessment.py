@@ -17,7 +17,7 @@ from ..regulation.constants import (GRAIN_CODE_CONTEXT, GROUPS_LIABLE_TO_LIQUEFY
 from .collision import head_on_collision
 from .executors import LOST, WORKER_LOST_MESSAGE, process_pool, stop_workers, worker_processes
 from .shaking import (MEASURE_CYCLES, MIN_BED_LAYERS, RAMP_CYCLES, SEED_FIGURE_FREQUENCIES_HZ,
-                      critical_frequency_search, frequency_for_gamma, gamma,
+                      SharedFills, critical_frequency_search, frequency_for_gamma, gamma,
                       shake_stiffness_scale, tank_for)
 from ..analysis.stopping import CI_DEG, MAX_FILLINGS
 from ..analysis.box_size import box_component, box_note
@@ -129,7 +129,7 @@ def provenance():
 
 
 def _shaking(material, fid, axis, amplitude_m, fill_fraction, seed, pool, points_per_round,
-             checkpoints=None):
+             checkpoints=None, fills=None):
     """One axis's critical-frequency search on ``pool`` as the results dictionary's section,
     and the mass-centre traces of the seed's figure frequencies. A numerical failure of a
     run ends the search: the section says so (``failed``, ``error``) and the other tests go
@@ -153,7 +153,7 @@ def _shaking(material, fid, axis, amplitude_m, fill_fraction, seed, pool, points
         search, runs = critical_frequency_search(
             material, fid, axis, amplitude_m=amplitude_m, fill_fraction=fill_fraction,
             seed=seed, executor=pool, points_per_round=points_per_round,
-            checkpoints=checkpoints)
+            checkpoints=checkpoints, fills=fills)
     except EngineError as exc:
         return {"in_scope": True, "failed": True, "error": str(exc), "kind": exc.kind,
                 "message": f"failed: {exc}", "critical_frequency_hz": None, **base,
@@ -530,11 +530,12 @@ def assess(material, tests=AVAILABLE_TESTS, fidelity="standard",
     # Each search bisects (one point per round): it needs the fewest runs to a tolerance,
     # the searches and the tilt keep the workers busy side by side, and the points
     # evaluated do not depend on --jobs (same input and seed, same numbers on any machine).
+    fills = SharedFills()          # the two searches' identical bed, filled once
     for axis in ("sway", "heave"):
         if axis in tests:
             jobs_by_test[axis] = drivers.submit(_timed, _shaking, material, fid, axis,
                                                 amplitude_m, fill_fraction, seed, pool,
-                                                SEARCH_POINTS_PER_ROUND, checkpoints)
+                                                SEARCH_POINTS_PER_ROUND, checkpoints, fills)
     interrupted = aborted = False
     pending = dict(jobs_by_test)
     try:

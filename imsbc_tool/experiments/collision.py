@@ -88,8 +88,9 @@ def head_on_collision(material, speed_m_per_s, stiffness_scale=1.0,
         step(sim)
     # Inside the contact, CHUNK_STEPS steps at a time (a step's Python overhead is 100x
     # the two particles' arithmetic); the chunk in which the contact ends is rewound and
-    # stepped one step at a time, so every number is that of the step-by-step run (to
-    # round-off: a chunk's velocity Verlet differs from single steps in the last digits).
+    # stepped one step at a time, so every number is that of the step-by-step run to
+    # round-off (Verlet joins the half kicks of a chunk's steps; Gear's chunk overlap is
+    # that of its predicted positions, within 1e-7 of the corrected ones at the peak).
     while watch["t_end"] is None and watch["steps"] < limit:
         n = min(CHUNK_STEPS, limit - watch["steps"])
         before, watched = copy.deepcopy(sim), dict(watch)

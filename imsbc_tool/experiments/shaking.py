@@ -114,41 +114,40 @@ def fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale):
                     **fidelity.engine_options())
 
 
-# The beds filled by fill_tank_once, by their arguments: the sway and heave searches of an
-# assessment shake the same bed (the same tank, seed and contacts), filled once. A few are
-# kept (a batch assesses one material after another).
-_FILLED = {}
-_FILLED_KEEP = 4
-_FILLED_LOCK = threading.Lock()
+class SharedFills:
+    """The beds filled for one assessment, by their arguments: its sway and heave
+    searches shake the same bed (the same tank, seed and contacts), filled once. A search
+    that asks while the other search's driver thread is filling the same bed waits for
+    that packing; a fill that fails is not kept (each caller gets its error). The packing
+    is shared: a Simulation copies the positions it starts from, so nothing changes it.
+    One instance lives as long as one assessment, so rows of a trade study (one process)
+    each fill their own bed and their runtimes stay comparable."""
 
+    def __init__(self):
+        self._filled = {}
+        self._lock = threading.Lock()
 
-def fill_tank_once(material, fidelity, fill_fraction, seed, stiffness_scale):
-    """:func:`fill_tank`, computed once for the same arguments: a caller that asks while
-    another is filling the same bed (the other search's driver thread) waits for that
-    packing. A fill that fails is not kept (each caller gets its error). The packing is
-    shared: a Simulation copies the positions it starts from, so nothing changes it."""
-    from ..storage import material_key
-    key = json.dumps([material_key(material), fidelity.todict(), float(fill_fraction),
-                      int(seed), float(stiffness_scale)], sort_keys=True, default=str)
-    with _FILLED_LOCK:
-        future = _FILLED.get(key)
-        mine = future is None
-        if mine:
-            future = _FILLED[key] = Future()
-            while len(_FILLED) > _FILLED_KEEP:
-                del _FILLED[next(iter(_FILLED))]
-    if not mine:
-        return future.result()
-    try:
-        packing = fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale)
-    except BaseException as exc:
-        with _FILLED_LOCK:
-            if _FILLED.get(key) is future:
-                del _FILLED[key]
-        future.set_exception(exc)
-        raise
-    future.set_result(packing)
-    return packing
+    def fill(self, material, fidelity, fill_fraction, seed, stiffness_scale):
+        """:func:`fill_tank` of these arguments, computed once."""
+        from ..storage import material_key
+        key = json.dumps([material_key(material), fidelity.todict(), float(fill_fraction),
+                          int(seed), float(stiffness_scale)], sort_keys=True, default=str)
+        with self._lock:
+            future = self._filled.get(key)
+            mine = future is None
+            if mine:
+                future = self._filled[key] = Future()
+        if not mine:
+            return future.result()
+        try:
+            packing = fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale)
+        except BaseException as exc:
+            with self._lock:
+                del self._filled[key]
+            future.set_exception(exc)
+            raise
+        future.set_result(packing)
+        return packing
 
 
 def _tank_simulation(packing, cc, model, box, kinematics, fidelity):
@@ -345,15 +344,17 @@ def _component(axis):
 def critical_frequency_search(material, fidelity, axis, amplitude_m=0.10, fill_fraction=0.5,
                               threshold_d=None, f_min_hz=DEFAULT_F_MIN_HZ,
                               f_max_hz=DEFAULT_F_MAX_HZ, tolerance_hz=None, coarse_hz=None,
-                              seed=0, executor=None, points_per_round=1, checkpoints=None):
+                              seed=0, executor=None, points_per_round=1, checkpoints=None,
+                              fills=None):
     """Lowest frequency [Hz] whose response (vertical for heave, horizontal for sway)
     exceeds ``threshold_d`` [d]: a coarse sweep in parallel, then bisection (see
     :func:`.frequency_search.critical_frequency`), or, for ``fidelity.search ==
     "anchored"`` and no explicit ``coarse_hz``, from :func:`anchor_frequency_hz`
     (clipped to the range): heave from the pair :func:`heave_pair_rel`, sway from the
     anchor -+ ``fidelity.sway_pair_rel``. ``tolerance_hz`` [Hz], the final bracket's
-    width: default ``fidelity.search_tolerance_hz``. Returns
-    (Search, {f: ShakeRun})."""
+    width: default ``fidelity.search_tolerance_hz``. ``fills``: a :class:`SharedFills`
+    the bed is taken from (an assessment's, shared with its other search), or None: filled
+    here. Returns (Search, {f: ShakeRun})."""
     from .frequency_search import critical_frequency
     # the default sweep runs the seed's frequencies first and 2.5 and 3.0 Hz only when
     # nothing crossed below 2 Hz (they cannot move the lowest crossing)
@@ -365,8 +366,9 @@ def critical_frequency_search(material, fidelity, axis, amplitude_m=0.10, fill_f
     thr = DEFAULT_THRESHOLD_D[axis] if threshold_d is None else float(threshold_d)
     # one bed for every frequency, filled with the stiffest contacts the search needs (at
     # f_max), so that the runs differ by their frequency alone
-    packing = fill_tank_once(material, fidelity, fill_fraction, seed, shake_stiffness_scale(
-        material, fidelity, amplitude_m, f_max_hz, fill_fraction))
+    packing = (fill_tank if fills is None else fills.fill)(
+        material, fidelity, fill_fraction, seed,
+        shake_stiffness_scale(material, fidelity, amplitude_m, f_max_hz, fill_fraction))
     tol = fidelity.search_tolerance_hz if tolerance_hz is None else tolerance_hz
     anchor = (min(max(anchor_frequency_hz(axis, amplitude_m), f_min_hz), f_max_hz)
               if anchored else None)

@@ -42,7 +42,8 @@ KNOBS = {
                "critical-frequency search: the seed's sweep, or from the physical anchor"),
     "search_tolerance_hz": ("fidelity", float, None,
                             "a critical-frequency search's final bracket [Hz] (the presets': "
-                            "0.06 quick, 0.02 standard and reference)"),
+                            "0.06 quick, 0.02 standard and reference; also the anchored "
+                            "heave pair's width, unless heave_pair_rel is set)"),
     "sway_pair_rel": ("fidelity", float, None,
                       "an anchored sway search's first pair, anchor -+ this fraction (the "
                       "presets': 0.10 quick, 0.05 otherwise; below 1)"),
