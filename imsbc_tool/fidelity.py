@@ -104,17 +104,18 @@ class Fidelity:
         if self.box_scale is None and self.box_length_d is None:
             raise ValueError("Fidelity: neither box_scale nor box_length_d is given; the "
                              "tilting box needs one of them")
-        for what, x, hi in (("search_tolerance_hz", self.search_tolerance_hz, math.inf),
-                            ("sway_pair_rel", self.sway_pair_rel, 1.0)):
+        # (setting, value, upper bound, whether None is allowed)
+        for what, x, hi, none_ok in (
+                ("search_tolerance_hz", self.search_tolerance_hz, math.inf, False),
+                ("sway_pair_rel", self.sway_pair_rel, 1.0, False),
+                ("heave_pair_rel", self.heave_pair_rel, 1.0, True)):
+            if none_ok and x is None:
+                continue
             if not (isinstance(x, (int, float)) and not isinstance(x, bool)
                     and math.isfinite(x) and 0 < x < hi):
-                raise ValueError(f"Fidelity.{what} = {x!r}: must be a number above 0"
+                raise ValueError(f"Fidelity.{what} = {x!r}: must be "
+                                 + ("None or " if none_ok else "") + "a number above 0"
                                  + ("" if hi == math.inf else f" and below {hi:g}"))
-        x = self.heave_pair_rel
-        if x is not None and not (isinstance(x, (int, float)) and not isinstance(x, bool)
-                                  and math.isfinite(x) and 0 < x < 1):
-            raise ValueError(f"Fidelity.heave_pair_rel = {x!r}: must be None or a number "
-                             "above 0 and below 1")
         if self.search not in SEARCHES:
             raise ValueError(f"Fidelity.search = {self.search!r}: must be one of "
                              f"{', '.join(SEARCHES)}")

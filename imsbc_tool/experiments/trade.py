@@ -61,6 +61,9 @@ KNOBS = {
                    "400/600 of its length apart (false: the 2D plane; the shaking tank too)"),
 }
 ZERO_ALLOWED = {"pretilt_until_deg", "depth_d"}     # knobs for which 0 means "off"
+# the fractions of an anchored search's first pair, and why each must stay below 1
+BELOW_ONE = {"sway_pair_rel": "the pair is the anchor -+ this fraction of it",
+             "heave_pair_rel": "the pair's upper point is the anchor x (1 + this fraction)"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,12 +102,8 @@ def knob_variant(knob, value, base, label=None):
         raise ValueError(f"knob depth_d: {value!r} is neither 0 (the 2D plane) nor a "
                          f"slab's depth of at least {MIN_DEPTH_D:g} mean diameters (the "
                          "engine's period must exceed twice its neighbour cut-off)")
-    if knob == "sway_pair_rel" and not value < 1:
-        raise ValueError(f"knob sway_pair_rel: {value!r} must be below 1 (the pair is the "
-                         "anchor -+ this fraction of it)")
-    if knob == "heave_pair_rel" and not value < 1:
-        raise ValueError(f"knob heave_pair_rel: {value!r} must be below 1 (the pair's "
-                         "upper point is the anchor x (1 + this fraction))")
+    if knob in BELOW_ONE and not value < 1:
+        raise ValueError(f"knob {knob}: {value!r} must be below 1 ({BELOW_ONE[knob]})")
     if label is None:
         label = f"{knob}={value:g}" if kind in (float, int) else f"{knob}={value}"
     return Variant(label, base, knob, value)
