@@ -43,6 +43,7 @@ class Fidelity:
     600 x 200 mm, which when given overrides box_length_d (a trade study's knob, a test's
     small box); integrator: 'verlet' or 'gear'; fillings: independent fillings of the
     tilting box; hw_implicit: semi-implicit Haff-Werner branch (lifts its dt bound);
+    cs_implicit: semi-implicit Cundall-Strack tangential damping (lifts its dt bound);
     pretilt_rate_deg_per_s and pretilt_until_fraction: tilt fast up to that fraction of
     the expected onset (see :mod:`experiments.tilting_box`), 0 for no pre-tilt;
     overlap_guard: the engine's overlap guard / d; rayleigh_fraction: dt is also at most
@@ -90,6 +91,7 @@ class Fidelity:
     search_tolerance_hz: float = DEFAULT_SEARCH_TOLERANCE_HZ
     sway_pair_rel: float = DEFAULT_SWAY_PAIR_REL
     heave_pair_rel: float | None = None
+    cs_implicit: bool = False
 
     def __post_init__(self):
         for what, x in (("box_scale", self.box_scale), ("box_length_d", self.box_length_d),
@@ -176,12 +178,20 @@ class Fidelity:
     def todict(self):
         """The settings as a dictionary (results.json, checkpoint and trade-row keys).
         heave_pair_rel is left out where it has no effect (its default None without an
-        anchored search), so the keys of a sweep's rows and checkpoints are those they
-        had before the setting existed, and ``--resume`` still finds them."""
+        anchored search), and cs_implicit at its default False, so the keys of the rows
+        and checkpoints made before these settings existed are those they had, and
+        ``--resume`` still finds them."""
         d = asdict(self)
         if self.heave_pair_rel is None and self.search != "anchored":
             del d["heave_pair_rel"]
+        if not self.cs_implicit:
+            del d["cs_implicit"]
         return d
+
+    def contact_options(self):
+        """This fidelity's contact-law settings, as keywords of
+        :func:`imsbc_tool.scenes.material_contact`."""
+        return dict(hw_implicit=self.hw_implicit, cs_implicit=self.cs_implicit)
 
     def engine_options(self):
         """This fidelity's engine settings, as keywords of Simulation and fill_box."""

@@ -13,10 +13,11 @@ from imsbc_tool.engine import config as C
 R_MEAN = 1e-3            # [m]
 DENSITY = 2500.0         # [kg/m^3]
 DT = 2e-6                # [s], well below the Hertz time (~1e-4 s) of contact_model() below
-MODELS = [  # (tangential, rolling, hw_implicit)
+MODELS = [  # (tangential, rolling, implicit: the tangential damping semi-implicit)
     ("none", False, False), ("none", True, False),
     ("haff_werner", False, False), ("haff_werner", True, True),
-    ("cundall_strack", False, False), ("cundall_strack", True, False)]
+    ("cundall_strack", False, False), ("cundall_strack", True, False),
+    ("cundall_strack", True, True)]
 
 
 def hertz_k(e_star, r_eff):
@@ -34,10 +35,13 @@ def report(record_property, **values):
 
 
 def contact_model(tangential, rolling=False, hw_implicit=False):
+    """The kernel tests' contact law; ``hw_implicit`` takes the tangential damping of
+    either law (Haff-Werner, Cundall-Strack) semi-implicitly."""
     return ContactModel(e_star_pa=1e7, young_modulus_pa=1.8e7, poisson_ratio=0.3,
                         damping_a_s=1e-5, friction=0.4, tangential=tangential,
                         g_star_pa=4e6, shear_damping_n_s_per_m=0.02,
-                        rolling_friction=0.05 if rolling else 0.0, hw_implicit=hw_implicit)
+                        rolling_friction=0.05 if rolling else 0.0, hw_implicit=hw_implicit,
+                        cs_implicit=hw_implicit)
 
 
 def law_of(sim):
@@ -118,4 +122,4 @@ def law_tuple(law):
     return (4.0 / 3.0 * law.e_star, law.damping_a, law.mu, law.gamma_s,
             6.0 * law.g_star / law.e_star, law.mu_roll, law.roll_damp, law.dt,
             C.TANGENTIAL_MODELS[law.tangential], int(law.rolling), int(law.hw_implicit),
-            0, 1)
+            0, 1, int(law.cs_implicit))

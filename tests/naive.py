@@ -40,7 +40,8 @@ class Law:
     """Physical contact constants (SI), as the user gives them.
 
     e_star [Pa], g_star [Pa], damping_a [s], mu [-], gamma_s [N s/m], mu_roll [-],
-    roll_damp (eta_r) [-], dt [s], tangential in TANGENTIAL, rolling, hw_implicit."""
+    roll_damp (eta_r) [-], dt [s], tangential in TANGENTIAL, rolling, hw_implicit,
+    cs_implicit."""
     e_star: float
     g_star: float
     damping_a: float
@@ -52,6 +53,7 @@ class Law:
     tangential: str
     rolling: bool
     hw_implicit: bool
+    cs_implicit: bool = False
 
     @staticmethod
     def from_contact(contact, dt, roll_damp):
@@ -62,7 +64,8 @@ class Law:
                    gamma_s=contact.shear_damping_n_s_per_m or 0.0,
                    mu_roll=contact.rolling_friction, roll_damp=roll_damp, dt=dt,
                    tangential=tang, rolling=contact.rolling_friction > 0.0,
-                   hw_implicit=bool(contact.hw_implicit))
+                   hw_implicit=bool(contact.hw_implicit),
+                   cs_implicit=bool(contact.cs_implicit))
 
 
 def contact_law(law, xi, xi_dot, u_t, w_rel, r_eff, m_t, i_roll, hist_t=0.0, hist_r=0.0,
@@ -87,6 +90,8 @@ def contact_law(law, xi, xi_dot, u_t, w_rel, r_eff, m_t, i_roll, hist_t=0.0, his
     elif law.tangential == "cundall_strack":
         k_t = 8.0 * law.g_star * math.sqrt(r_eff * xi)
         gamma_t = 2.0 / 3.0 * law.damping_a * k_t
+        if law.cs_implicit:
+            gamma_t = gamma_t / (1.0 + gamma_t * law.dt / m_t)
         hist_t = hist_t + u_t * law.dt
         trial = k_t * hist_t + gamma_t * u_t
         if abs(trial) > cap:

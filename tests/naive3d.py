@@ -61,6 +61,8 @@ def contact_law(law, xi, xi_dot, u, w_roll, r_eff, m_t, i_roll, spring_t, spring
     elif law.tangential == "cundall_strack":
         k_t = 8.0 * law.g_star * math.sqrt(r_eff * xi)
         gamma_t = 2.0 / 3.0 * law.damping_a * k_t
+        if law.cs_implicit:
+            gamma_t = gamma_t / (1.0 + gamma_t * law.dt / m_t)
         s = to_tangent_plane(s, n) + u * law.dt
         trial = k_t * s + gamma_t * u
         if norm(trial) > cap:

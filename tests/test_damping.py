@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from imsbc_tool.engine import Kinematics, Simulation, Walls
+from imsbc_tool.engine.config import CS_IMPLICIT_STEP_GAIN
 from imsbc_tool.engine.timestep import viscous_step_over_t
 from imsbc_tool.experiments.collision import head_on_collision
 from imsbc_tool.experiments.tilting_box import box_scene
@@ -90,7 +91,7 @@ def test_viscous_step_is_continuous_and_falls_with_damping():
 # sign step by step (bounded by the Coulomb cap) while the mean stays right, which is how a
 # strongly damped bed kept jittering instead of settling.
 
-def _rolling(e, dt_s=None, theta_deg=2.0, gravity=100 * G):
+def _rolling(e, dt_s=None, theta_deg=2.0, gravity=100 * G, cs_implicit=False):
     """The sphere under a hundredfold gravity (a contact loaded like one deep in a bed, so
     that the limit lies well inside the step the contact duration allows)."""
     mat = load_material(GLASS).with_overrides(restitution=e)
@@ -102,7 +103,7 @@ def _rolling(e, dt_s=None, theta_deg=2.0, gravity=100 * G):
     xi = (m * gravity * math.cos(th) / k) ** (2.0 / 3.0)
     kin = Kinematics(np.array([[0.0, th, 0.0, 0.0, 0.0, 0.0]]))
     sim = Simulation(np.array([[0.0, radius - xi]]), np.array([radius]),
-                     mat.density_kg_per_m3, contact_model(cc),
+                     mat.density_kg_per_m3, contact_model(cc, cs_implicit=cs_implicit),
                      walls=Walls(planes=np.array([[0.0, 1.0, 0.0]])), kinematics=kin,
                      domain_m=(-1.0, -0.05, 1.0, 0.05), dt_s=dt_s, gravity_m_per_s2=gravity)
     gamma_t = 2.0 / 3.0 * cc.damping_a_s * 8.0 * cc.g_star_pa * math.sqrt(radius * xi)
@@ -129,3 +130,112 @@ def test_tangential_damping_chatters_above_its_explicit_limit():
     _, limit, _, _, _ = _rolling(0.1)
     sim, limit, f, ref, flips = _rolling(0.1, dt_s=1.5 * limit)
     assert flips > f.size // 4 and f.std() > ref
+
+
+def test_semi_implicit_tangential_damping_is_stable_above_the_explicit_limit():
+    """The same sphere at 1.5 times the explicit limit, its spring's damping taken
+    semi-implicitly (``cs_implicit``): no chatter, the rolling friction (2/7) m g sin."""
+    _, limit, _, _, _ = _rolling(0.1)
+    sim, limit, f, ref, flips = _rolling(0.1, dt_s=1.5 * limit, cs_implicit=True)
+    assert flips == 0 and f.mean() == pytest.approx(ref, rel=1e-2)
+    assert f.std() < 1e-2 * ref
+
+
+# A sphere resting on a plane (gravity 100 g along -y, static overlap) and pushed along it
+# at v0: the slip s of its contact point (translation and spin, m_t = m / 3.5) obeys
+# m_t s'' = -k_t s - gamma_t s' while the Coulomb cap is not reached (mu = 5 here), with
+# k_t and gamma_t constant at the static overlap: a damped oscillator, s(0) = 0,
+# s'(0) = v0, whose force on the sphere is F = m_t s''.
+
+def _tangential_oscillation(e, x, cs_implicit, periods=3.0, gravity=100 * G):
+    """(engine force, analytic force) [N] at the steps of dt = x m_t / gamma_t."""
+    mat = load_material(GLASS).with_overrides(restitution=e, friction=5.0)
+    cc = mat.contact_constants(1e-3)
+    radius = 0.5 * mat.diameter_m
+    m = mat.density_kg_per_m3 * 4.0 / 3.0 * math.pi * radius ** 3
+    xi = (m * gravity / (4.0 / 3.0 * cc.e_star_pa * math.sqrt(radius))) ** (2.0 / 3.0)
+    k_t = 8.0 * cc.g_star_pa * math.sqrt(radius * xi)
+    gamma_t = 2.0 / 3.0 * cc.damping_a_s * k_t
+    m_t = m / 3.5
+    dt = x * m_t / gamma_t
+    v0 = 1e-4
+    sim = Simulation(np.array([[0.0, radius - xi]]), np.array([radius]),
+                     mat.density_kg_per_m3, contact_model(cc, cs_implicit=cs_implicit),
+                     walls=Walls(planes=np.array([[0.0, 1.0, 0.0]])),
+                     domain_m=(-1.0, -0.05, 1.0, 0.05), dt_s=dt, gravity_m_per_s2=gravity,
+                     velocities_m_per_s=np.array([[v0, 0.0]]))
+    w0 = math.sqrt(k_t / m_t)
+    n = int(periods * 2.0 * math.pi / w0 / dt)
+    force = np.empty(n)
+    for i in range(n):
+        sim.advance(1)
+        force[i] = sim.force[0, 0]
+    t = dt * np.arange(1, n + 1)
+    l1, l2 = np.roots([1.0, gamma_t / m_t, w0 * w0])       # s = c (e^(l1 t) - e^(l2 t))
+    c = v0 / (l1 - l2)
+    exact = (m_t * c * (l1 * l1 * np.exp(l1 * t) - l2 * l2 * np.exp(l2 * t))).real
+    return force, exact
+
+
+def _rms_error(e, x, cs_implicit):
+    force, exact = _tangential_oscillation(e, x, cs_implicit)
+    return float(np.sqrt(np.mean((force - exact) ** 2) / np.mean(exact ** 2)))
+
+
+@pytest.mark.parametrize("e", [0.2, 0.1, 0.05])
+def test_semi_implicit_tangential_damping_at_its_bound_beats_the_explicit_at_its_own(e):
+    """CS_IMPLICIT_STEP_GAIN: the semi-implicit damping at 1.4 times the explicit bound's
+    step (gamma_t dt / m_t = 1.4, the bound's value at the guard overlap) follows the
+    analytic oscillation more closely than the explicit form at its own bound (1.0), and
+    the explicit form at 1.4 is worse than both. At a small step (0.05) both agree with
+    the analytic force within 5 % RMS (the residue is the force's first step)."""
+    assert CS_IMPLICIT_STEP_GAIN == 1.4
+    explicit_at_bound = _rms_error(e, 1.0, False)
+    implicit_at_bound = _rms_error(e, CS_IMPLICIT_STEP_GAIN, True)
+    assert implicit_at_bound < 0.95 * explicit_at_bound
+    assert _rms_error(e, CS_IMPLICIT_STEP_GAIN, False) > 1.3 * explicit_at_bound
+    assert _rms_error(e, 0.05, False) < 0.05 and _rms_error(e, 0.05, True) < 0.05
+
+
+def test_semi_implicit_tangential_damping_lifts_the_step_bound():
+    """With the damping semi-implicit, the automatic step's tangential bound is
+    CS_IMPLICIT_STEP_GAIN times the explicit one (Verlet; Gear keeps the explicit bound),
+    and urea prills' standard tilting box (at 0.3 of the Rayleigh time), bound by it,
+    steps 1.4 times longer (the step set by the smallest of 400 drawn grains; the next
+    bound, Rayleigh's, lies just above)."""
+    mat = load_material("materials/urea_prills.yaml")
+    fid = get_preset("standard")
+    _, cc, _ = box_scene(mat, fid)
+    radii = mat.sizes.draw_radii(np.random.default_rng(0), 400)
+    spread = np.column_stack([4.0 * radii.max() * np.arange(radii.size), np.zeros(radii.size)])
+    steps = {}
+    for integrator in ("verlet", "gear"):
+        for implicit in (False, True):
+            sim = Simulation(spread, radii, cc.density_kg_per_m3,
+                             contact_model(cc, cs_implicit=implicit), integrator=integrator,
+                             dt_fraction=fid.dt_fraction, rayleigh_fraction=0.3)
+            steps[integrator, implicit] = sim.timestep
+    explicit, implicit = steps["verlet", False], steps["verlet", True]
+    assert implicit.bounds_s["tangential_damping"] == pytest.approx(
+        CS_IMPLICIT_STEP_GAIN * explicit.bounds_s["tangential_damping"], rel=1e-12)
+    assert explicit.binding == "tangential_damping"
+    assert implicit.dt_s == pytest.approx(CS_IMPLICIT_STEP_GAIN * explicit.dt_s, rel=1e-12)
+    assert (steps["gear", True].bounds_s["tangential_damping"]
+            == steps["gear", False].bounds_s["tangential_damping"])
+
+
+def test_the_semi_implicit_setting_reaches_the_contact_law_and_keys_only_when_set():
+    """Fidelity.cs_implicit reaches the tilting box's contact law and the trade knob; it
+    is in Fidelity.todict() (results.json, checkpoint and trade-row keys) only when True,
+    so the rows and checkpoints stored before it existed keep their keys."""
+    import dataclasses
+    from imsbc_tool.experiments import trade
+    mat = load_material("materials/urea_prills.yaml")
+    standard = get_preset("standard")
+    assert not standard.cs_implicit and "cs_implicit" not in standard.todict()
+    on = dataclasses.replace(standard, cs_implicit=True)
+    assert on.todict()["cs_implicit"] is True
+    assert box_scene(mat, on)[2].cs_implicit and not box_scene(mat, standard)[2].cs_implicit
+    fid, _, _ = trade.realise(trade.knob_variant("cs_implicit", True, "standard"), mat, 0.3)
+    assert fid.cs_implicit and dataclasses.replace(fid, name="standard",
+                                                   cs_implicit=False) == standard

@@ -96,7 +96,7 @@ def random_law_inputs(rng, tangential, rolling, hw_implicit):
     mu_roll = u(0.01, 0.3)
     law = naive.Law(e_star=e_star, g_star=g_star, damping_a=a_damp, mu=mu, gamma_s=gamma_s,
                     mu_roll=mu_roll, roll_damp=u(0.0, 1.0), dt=dt, tangential=tangential,
-                    rolling=rolling, hw_implicit=hw_implicit)
+                    rolling=rolling, hw_implicit=hw_implicit, cs_implicit=hw_implicit)
     return law, dict(xi=xi, xi_dot=ratio * xi / a_damp, u_t=u_t, w_rel=u(-1, 1) * 10 ** u(0, 4),
                      r_eff=r_eff, m_t=gamma_s * dt * 10 ** u(-1.5, 1.5),
                      i_roll=10 ** u(-13, -8),

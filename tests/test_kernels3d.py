@@ -81,7 +81,7 @@ def test_contact_body_3d_matches_naive(tangential, rolling, hw_implicit):
     n_cases = 300
     for _ in range(n_cases):
         law, x = random_contact(rng, dict(tangential=tangential, rolling=rolling,
-                                          hw_implicit=hw_implicit))
+                                          hw_implicit=hw_implicit, cs_implicit=hw_implicit))
         n = x["n"]
         v_rel = (x["v_j"] + np.cross(x["w_j"], -x["r_j"] * n)) - (
             x["v_i"] + np.cross(x["w_i"], x["r_i"] * n))

@@ -30,7 +30,8 @@ F_HW_IMPLICIT = 5     # 1: semi-implicit Haff-Werner viscous branch
 F_H_T = 6             # first history column of the tangential spring, -1 if none
 F_H_R = 7             # first history column of the rolling spring, -1 if none
                       # (a spring is 1 column in 2D, a 3-vector of 3 columns in 3D)
-N_FLG = 8
+F_CS_IMPLICIT = 8     # 1: semi-implicit Cundall-Strack tangential damping
+N_FLG = 9
 
 TANG_NONE = 0         # frictionless
 TANG_HAFF_WERNER = 1
@@ -95,6 +96,14 @@ VISCOUS_SAFETY = 0.5              # dt <= 0.5 * (2 m / gamma) for every explicit
 # collision gains energy once dt gamma_n / m_eff exceeds about 0.3 at the overlap scale
 # (benchmarks/viscous_step.py), so its stability bounds take dt <= 0.1 * (2 m / gamma).
 VISCOUS_SAFETY_BY_INTEGRATOR = {"verlet": VISCOUS_SAFETY, "gear": 0.1}
+# The Cundall-Strack tangential damping taken semi-implicitly (ContactModel.cs_implicit) is
+# stable at any step, but it resolves the contact's tangential transient less well as
+# x = gamma_t dt / m_t grows. Its bound is this factor times the explicit one: there (x =
+# 1.4 at the guard overlap) a sphere's damped tangential oscillation on a plane is closer
+# to the analytic solution (RMS force error 0.25 to 0.41 of the RMS force for restitution
+# 0.2 to 0.05) than the explicit form is at its own bound (0.45 to 0.50; tests/
+# test_damping.py).
+CS_IMPLICIT_STEP_GAIN = 1.4
 # The largest dt / T at which a head-on collision of dimensionless damping
 # y = A rho^(2/5) v^(1/5) keeps its restitution within 0.8 % of the ODE solve, with every
 # smaller step too (rho = k / m_eff, T = rho^(-2/5) v^(-1/5): the Hertz contact time is

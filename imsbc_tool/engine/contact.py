@@ -23,7 +23,11 @@ spring s [m] (the contact's history):
     s += u dt;  k_t = 8 G* sqrt(R_eff xi);  F_t = k_t s + gamma_t u,
     gamma_t = (2/3) A k_t (the normal law's relaxation time A/1.5 applied to k_t);
     |F_t| <= mu f_n, and when capped F_t -> mu f_n F_t / |F_t| and the spring is reset so
-    that k_t s + gamma_t u = F_t.
+    that k_t s + gamma_t u = F_t;
+  optionally semi-implicit damping: gamma_t -> gamma_t / (1 + gamma_t dt / m_t), as for
+  Haff-Werner (the damping force taken at the slip after the step, -gamma_t u_new with
+  u_new = u - dt gamma_t u_new / m_t), which removes the explicit limit
+  dt < 2 m_t / gamma_t; the damping is then weaker by that factor (1 + gamma_t dt / m_t).
 Rolling resistance, elastic-plastic spring-dashpot (EPSD, Ai et al. 2011, Powder Technol.
 206:269, doi:10.1016/j.powtec.2010.09.030), rolling spring M [N m], relative rolling
 angular velocity w_r [rad/s]:
@@ -65,12 +69,16 @@ def _haff_werner(speed, cap, gamma_s, dt, inv_m_t, implicit):
 
 
 @njit(**JIT_OPTIONS, inline="always")
-def _mindlin(k, sq, a_damp, kt_ratio):
+def _mindlin(k, sq, a_damp, kt_ratio, dt, inv_m_t, implicit):
     """Cundall-Strack spring constants: (k_t [N/m], gamma_t [N s/m]) from the normal
     stiffness k [N/m^1.5], sqrt(xi), A [s] and kt_ratio = 6 G*/E*, so that
-    k_t = 8 G* sqrt(R_eff xi) = kt_ratio k sqrt(xi)."""
+    k_t = 8 G* sqrt(R_eff xi) = kt_ratio k sqrt(xi); with ``implicit``, gamma_t in its
+    semi-implicit form for the step dt [s] and 1/m_t [1/kg]."""
     k_t = kt_ratio * k * sq
-    return k_t, 0.6666666666666666 * a_damp * k_t
+    gamma_t = 0.6666666666666666 * a_damp * k_t
+    if implicit:
+        gamma_t = gamma_t / (1.0 + gamma_t * dt * inv_m_t)
+    return k_t, gamma_t
 
 
 @njit(**JIT_OPTIONS, inline="always")

@@ -21,8 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .config import (F_H_R, F_H_T, F_HW_IMPLICIT, F_ROLLING, F_ROTATING, F_TANGENTIAL,
-                     P_A, P_DT, P_E_STAR, P_G_STAR, P_GAMMA_S, P_GRAVITY, P_MU, P_MU_ROLL,
+from .config import (F_CS_IMPLICIT, F_H_R, F_H_T, F_HW_IMPLICIT, F_ROLLING, F_ROTATING,
+                     F_TANGENTIAL, P_A, P_DT, P_E_STAR, P_G_STAR, P_GAMMA_S, P_GRAVITY, P_MU, P_MU_ROLL,
                      P_ROLL_DAMP, SPHERE_TANGENTIAL_MASS_FACTOR, ST_OK, ST_PLANE,
                      JIT_OPTIONS)
 from .touch import _touch
@@ -74,10 +74,12 @@ def _min_image(d, period):
 def _law(prm, flg):
     """The contact laws' constants as one tuple, in the order :func:`.touch._touch` reads:
     ((4/3) E*, A, mu, gamma_s, 6 G*/E*, mu_r, eta_r, dt, tangential, rolling,
-    hw_implicit, first tangential history column, first rolling history column)."""
+    hw_implicit, first tangential history column, first rolling history column,
+    cs_implicit)."""
     return (4.0 / 3.0 * prm[P_E_STAR], prm[P_A], prm[P_MU], prm[P_GAMMA_S],
             6.0 * prm[P_G_STAR] / prm[P_E_STAR], prm[P_MU_ROLL], prm[P_ROLL_DAMP], prm[P_DT],
-            flg[F_TANGENTIAL], flg[F_ROLLING], flg[F_HW_IMPLICIT], flg[F_H_T], flg[F_H_R])
+            flg[F_TANGENTIAL], flg[F_ROLLING], flg[F_HW_IMPLICIT], flg[F_H_T], flg[F_H_R],
+            flg[F_CS_IMPLICIT])
 
 
 @njit(**JIT_OPTIONS)

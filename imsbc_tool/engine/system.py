@@ -38,7 +38,8 @@ class ContactModel:
     bound; damping_a_s: viscoelastic A [s]; friction: mu [-]; tangential: 'haff_werner',
     'cundall_strack' or 'none'; shear_damping_n_s_per_m: Haff-Werner gamma_s [N s/m];
     g_star_pa: Mindlin G* [Pa]; rolling_friction: mu_r [-]; hw_implicit: semi-implicit
-    Haff-Werner viscous branch (see :mod:`.contact`).
+    Haff-Werner viscous branch; cs_implicit: semi-implicit Cundall-Strack tangential
+    damping (both lift their explicit step bound; see :mod:`.contact`).
     """
     e_star_pa: float
     young_modulus_pa: float
@@ -50,6 +51,7 @@ class ContactModel:
     shear_damping_n_s_per_m: float = 0.0
     rolling_friction: float = 0.0
     hw_implicit: bool = False
+    cs_implicit: bool = False
 
     def effective_tangential(self) -> str:
         """The tangential law actually needed: 'none' when friction is zero."""
@@ -194,7 +196,8 @@ class Simulation:
             shear_damping_n_s_per_m=contact.shear_damping_n_s_per_m if tang == "haff_werner" else None,
             shear_damping_explicit=not contact.hw_implicit, radius_mean_m=float(rad.mean()),
             integrator=integrator,
-            g_star_pa=contact.g_star_pa if tang == "cundall_strack" else None)
+            g_star_pa=contact.g_star_pa if tang == "cundall_strack" else None,
+            tangential_damping_implicit=contact.cs_implicit)
         self.dt = float(dt_s) if dt_s is not None else self.timestep.dt_s
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f"dt_s must be a positive number, got {dt_s!r}")
@@ -247,6 +250,7 @@ class Simulation:
         self.flg[C.F_ROTATING] = int(self.kinematics.rotating)
         self.flg[C.F_ESCAPE] = C.ESCAPE_POLICIES[escape]
         self.flg[C.F_HW_IMPLICIT] = int(contact.hw_implicit)
+        self.flg[C.F_CS_IMPLICIT] = int(contact.cs_implicit)
         self.flg[C.F_H_T] = h_t
         self.flg[C.F_H_R] = h_r
 

@@ -10,7 +10,8 @@ Explicit viscous limit: a damping coefficient gamma on an effective mass m is st
 dt < 2 m / gamma; the normal law's gamma_n = k A sqrt(xi) is taken at the guard overlap,
 Haff-Werner's gamma_s and Cundall-Strack's tangential damping gamma_t = (2/3) A k_t,
 k_t = 8 G* sqrt(R_eff xi) (at the guard overlap), act on m_t = m_eff / 3.5 (translation and
-spin of both spheres).
+spin of both spheres); taken semi-implicitly, the Haff-Werner branch has no bound and the
+Cundall-Strack damping an accuracy bound of CS_IMPLICIT_STEP_GAIN times the explicit one.
 Viscous resolution: stability is not accuracy. A step near the viscous time m / gamma
 under-resolves the damping (velocity Verlet sees the half-step velocity, a first-order lag)
 and a strongly damped collision loses too much energy (restitution 0.05 came out 28 %
@@ -26,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..constants import HERTZ_DURATION_CONSTANT
-from .config import (RAYLEIGH_FRACTION, SPHERE_TANGENTIAL_MASS_FACTOR,
+from .config import (CS_IMPLICIT_STEP_GAIN, RAYLEIGH_FRACTION, SPHERE_TANGENTIAL_MASS_FACTOR,
                      VISCOUS_SAFETY_BY_INTEGRATOR, VISCOUS_STEP_TABLE)
 
 
@@ -76,13 +77,15 @@ def choose_timestep(*, e_star_pa, young_modulus_pa, poisson_ratio, density_kg_pe
                     radius_min_m, damping_a_s, speed_m_per_s, fraction,
                     overlap_max_over_d, rayleigh_fraction=RAYLEIGH_FRACTION, shear_damping_n_s_per_m=None,
                     shear_damping_explicit=True, radius_mean_m=None, integrator="verlet",
-                    g_star_pa=None):
+                    g_star_pa=None, tangential_damping_implicit=False):
     """Automatic dt [s] for the smallest particle (radius_min_m) at the characteristic
     impact speed [m/s]; ``fraction`` multiplies the Hertz contact time and
     ``rayleigh_fraction`` the Rayleigh time. The viscous resolution bound is taken for two
     particles of ``radius_mean_m`` [m] (default: radius_min_m) colliding at that speed with
     ``integrator``; ``g_star_pa`` (Mindlin G* [Pa], Cundall-Strack only) adds the
-    stability bound of the tangential spring's damping."""
+    stability bound of the tangential spring's damping, or, with that damping taken
+    semi-implicitly (``tangential_damping_implicit``, Verlet), :data:`config.CS_IMPLICIT_STEP_GAIN`
+    times it (an accuracy bound: the semi-implicit damping adds no stability limit of its own)."""
     if integrator not in VISCOUS_SAFETY_BY_INTEGRATOR:
         raise ValueError(f"integrator must be one of {sorted(VISCOUS_SAFETY_BY_INTEGRATOR)}, "
                          f"got {integrator!r}")
@@ -104,7 +107,10 @@ def choose_timestep(*, e_star_pa, young_modulus_pa, poisson_ratio, density_kg_pe
         bounds["normal_damping"] = safety * 2.0 * (m / 2.0) / gamma_n
         if g_star_pa:
             gamma_t = 2.0 / 3.0 * damping_a_s * 8.0 * g_star_pa * math.sqrt(r / 2.0 * xi)
-            bounds["tangential_damping"] = (safety * 2.0 * (m / 2.0)
+            # measured for velocity Verlet only; Gear keeps the explicit bound
+            gain = (CS_IMPLICIT_STEP_GAIN if tangential_damping_implicit
+                    and integrator == "verlet" else 1.0)
+            bounds["tangential_damping"] = (gain * safety * 2.0 * (m / 2.0)
                                             / SPHERE_TANGENTIAL_MASS_FACTOR / gamma_t)
         r_mean = radius_min_m if radius_mean_m is None else radius_mean_m
         m_mean = density_kg_per_m3 * 4.0 / 3.0 * math.pi * r_mean ** 3

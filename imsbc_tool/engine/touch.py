@@ -57,7 +57,7 @@ def _touch(nd, nx, ny, nz, ov, dvx, dvy, dvz, wsx, wsy, wsz, wrx, wry, wrz, sre,
 @njit(**JIT_OPTIONS, inline="always")
 def _touch_2d(nx, ny, ov, dvx, dvy, w_sum, w_rel, sre, inv_m_t, inv_i_roll, s, m, law):
     k_pre, a_damp, mu, gamma_s, kt_ratio, mu_roll, roll_damp, dt, tang, rolling, \
-        hw_imp, h_t, h_r = law
+        hw_imp, h_t, h_r, cs_imp = law
     u_t = -dvx * ny + dvy * nx - w_sum
     f_n, k, sq = _normal_force(ov, -(dvx * nx + dvy * ny), sre, k_pre, a_damp)
     cap = mu * f_n
@@ -67,7 +67,7 @@ def _touch_2d(nx, ny, ov, dvx, dvy, w_sum, w_rel, sre, inv_m_t, inv_i_roll, s, m
         if u_t < 0.0:
             f_t = -f_t
     elif tang == TANG_CUNDALL_STRACK:
-        k_t, gamma_t = _mindlin(k, sq, a_damp, kt_ratio)
+        k_t, gamma_t = _mindlin(k, sq, a_damp, kt_ratio, dt, inv_m_t, cs_imp)
         s, f_t = _spring_stretch(s, u_t, k_t, gamma_t, dt)
         if abs(f_t) > cap:
             f_t = _clip1(f_t, cap)
@@ -113,7 +113,7 @@ def _tangent_plane(sx, sy, sz, nx, ny, nz):
 def _touch_3d(nx, ny, nz, ov, dvx, dvy, dvz, wsx, wsy, wsz, wrx, wry, wrz, sre, inv_m_t,
               inv_i_roll, sx, sy, sz, ax, ay, az, law):
     k_pre, a_damp, mu, gamma_s, kt_ratio, mu_roll, roll_damp, dt, tang, rolling, \
-        hw_imp, h_t, h_r = law
+        hw_imp, h_t, h_r, cs_imp = law
     # contact-point velocity v_c = dv - w_sum x n, its normal and tangential parts
     vx = dvx - (wsy * nz - wsz * ny)
     vy = dvy - (wsz * nx - wsx * nz)
@@ -136,7 +136,7 @@ def _touch_3d(nx, ny, nz, ov, dvx, dvy, dvz, wsx, wsy, wsz, wrx, wry, wrz, sre, 
             tz = scale * uz
     elif tang == TANG_CUNDALL_STRACK:
         sx, sy, sz = _tangent_plane(sx, sy, sz, nx, ny, nz)
-        k_t, gamma_t = _mindlin(k, sq, a_damp, kt_ratio)
+        k_t, gamma_t = _mindlin(k, sq, a_damp, kt_ratio, dt, inv_m_t, cs_imp)
         sx, tx = _spring_stretch(sx, ux, k_t, gamma_t, dt)
         sy, ty = _spring_stretch(sy, uy, k_t, gamma_t, dt)
         sz, tz = _spring_stretch(sz, uz, k_t, gamma_t, dt)

@@ -108,7 +108,7 @@ def fill_tank(material, fidelity, fill_fraction, seed, stiffness_scale):
     if not 0.05 <= fill_fraction <= 0.95:
         raise ValueError(f"fill_fraction = {fill_fraction!r}: must be within 0.05..0.95")
     box = tank_for(material, fidelity)
-    cc, model = material_contact(material, stiffness_scale, hw_implicit=fidelity.hw_implicit)
+    cc, model = material_contact(material, stiffness_scale, **fidelity.contact_options())
     return fill_box(box, material.sizes, cc.density_kg_per_m3, model,
                     np.random.default_rng(seed), strike_height_m=fill_fraction * box.height_m,
                     **fidelity.engine_options())
@@ -191,7 +191,7 @@ def shake_scene(material, fidelity, axis, frequency_hz, amplitude_m=0.10, fill_f
     scale = shake_stiffness_scale(material, fidelity, amplitude_m, frequency_hz, fill_fraction)
     if packing is None:
         packing = fill_tank(material, fidelity, fill_fraction, seed, scale)
-    cc, model = material_contact(material, scale, hw_implicit=fidelity.hw_implicit)
+    cc, model = material_contact(material, scale, **fidelity.contact_options())
     motion = Harmonic(axis, amplitude_m=amplitude_m, frequency_hz=frequency_hz,
                       ramp_cycles=RAMP_CYCLES)
     period = 1.0 / frequency_hz
@@ -401,7 +401,7 @@ def staircase_response(material, fidelity, axis, frequencies_hz, amplitude_m=0.1
     scale = shake_stiffness_scale(material, fidelity, amplitude_m, max(frequencies_hz),
                                   fill_fraction)
     packing = fill_tank(material, fidelity, fill_fraction, seed, scale)
-    cc, model = material_contact(material, scale, hw_implicit=fidelity.hw_implicit)
+    cc, model = material_contact(material, scale, **fidelity.contact_options())
     motion = Staircase(axis, tuple(float(f) for f in frequencies_hz), amplitude_m)
     sim = _tank_simulation(packing, cc, model, box, motion.kinematics(), fidelity)
     chunk = max(int(round(1.0 / max(frequencies_hz) / SAMPLES_PER_CYCLE / sim.dt)), 1)

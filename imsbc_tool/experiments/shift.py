@@ -108,7 +108,7 @@ def prepared_section(material, fidelity, hold, fill, scale=None):
             f"at scale {container.scale:.4g}: at least {MIN_LEVEL_D:g} are needed for a bulk "
             "cargo; fill higher or use a larger model scale (shift --scale)")
     cc, model = material_contact(material, stiffness_scale_for(
-        material, fidelity.overlap_bound, level_frame - floor), hw_implicit=fidelity.hw_implicit)
+        material, fidelity.overlap_bound, level_frame - floor), **fidelity.contact_options())
     return Section(container=container, fill=kind, level_ship_m=level,
                    level_frame_m=level_frame, cc=cc, model=model)
 

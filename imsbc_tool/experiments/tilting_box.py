@@ -232,7 +232,7 @@ def box_scene(material, fidelity):
     # sphere weighs what a 2D column does, and in 3D it rests on about three contacts
     # below instead of two, so the static overlap bound holds with some margin.
     cc, model = material_contact(material, stiffness_scale_for(
-        material, fidelity.overlap_bound, box.height_m), hw_implicit=fidelity.hw_implicit)
+        material, fidelity.overlap_bound, box.height_m), **fidelity.contact_options())
     return box, cc, model
 
 

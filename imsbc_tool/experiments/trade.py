@@ -37,6 +37,8 @@ KNOBS = {
     "integrator": ("fidelity", str, ("verlet", "gear"), "time integrator"),
     "fillings": ("fidelity", int, None, "independent fillings of the tilting box"),
     "hw_implicit": ("fidelity", bool, (True, False), "semi-implicit Haff-Werner branch"),
+    "cs_implicit": ("fidelity", bool, (True, False),
+                    "semi-implicit Cundall-Strack tangential damping"),
     "tangential": ("material", str, ("haff_werner", "cundall_strack"), "tangential contact law"),
     "search": ("fidelity", str, SEARCHES,
                "critical-frequency search: the seed's sweep, or from the physical anchor"),

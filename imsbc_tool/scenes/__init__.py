@@ -5,14 +5,17 @@ A scene returns arrays and engine value objects; it does not contain the time lo
 from ..engine import ContactModel
 
 
-def material_contact(material, stiffness_scale=1.0, hw_implicit=False):
+def material_contact(material, stiffness_scale=1.0, hw_implicit=False, cs_implicit=False):
     """(ContactConstants, engine ContactModel) of ``material`` with Young's modulus softened
-    by ``stiffness_scale``: the one way from a Material to the engine's contact law."""
+    by ``stiffness_scale``: the one way from a Material to the engine's contact law
+    (``hw_implicit``, ``cs_implicit``: the tangential damping of either law taken
+    semi-implicitly; a Fidelity's :meth:`~imsbc_tool.fidelity.Fidelity.contact_options`)."""
     constants = material.contact_constants(stiffness_scale)
-    return constants, contact_model(constants, hw_implicit=hw_implicit)
+    return constants, contact_model(constants, hw_implicit=hw_implicit,
+                                    cs_implicit=cs_implicit)
 
 
-def contact_model(constants, hw_implicit=False):
+def contact_model(constants, hw_implicit=False, cs_implicit=False):
     """Engine :class:`ContactModel` from a material's derived
     :class:`~imsbc_tool.material.ContactConstants` (the only bridge from Material to engine)."""
     return ContactModel(
@@ -21,4 +24,5 @@ def contact_model(constants, hw_implicit=False):
         friction=constants.friction, tangential=constants.tangential,
         g_star_pa=constants.g_star_pa,
         shear_damping_n_s_per_m=constants.shear_damping_n_s_per_m or 0.0,
-        rolling_friction=constants.rolling_friction, hw_implicit=hw_implicit)
+        rolling_friction=constants.rolling_friction, hw_implicit=hw_implicit,
+        cs_implicit=cs_implicit)
