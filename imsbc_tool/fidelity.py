@@ -47,9 +47,11 @@ class Fidelity:
     pretilt_rate_deg_per_s and pretilt_until_fraction: tilt fast up to that fraction of
     the expected onset (see :mod:`experiments.tilting_box`), 0 for no pre-tilt;
     overlap_guard: the engine's overlap guard / d; rayleigh_fraction: dt is also at most
-    this fraction of the Rayleigh time (at standard and reference the binding bound for
-    every bundled material; at quick's 0.3 the Hertz bound binds for acetate and glass,
-    the tangential damping bound for the damped Cundall-Strack cargoes);
+    this fraction of the Rayleigh time (at reference's 0.1 the binding bound for every
+    bundled material; at standard's 0.3 for acetate and glass, while wheat's step is
+    bound by the normal damping's resolution and the other damped Cundall-Strack cargoes'
+    by their tangential damping; at quick's 0.3 the Hertz bound binds for acetate and
+    glass, the tangential damping bound for the damped Cundall-Strack cargoes);
     search: how the critical-frequency searches start, ``sweep`` (the seed's frequencies
     0.2 to 2 Hz, then 2.5 and 3 Hz, whose traces make the seed's figures 5 and 7) or
     ``anchored`` (a pair around the physical anchor, Gamma = 1 for heave and Gamma =
@@ -228,9 +230,15 @@ QUICK_SWAY_PAIR_REL = 0.10
 # (that bound binds before and after). Measured against 0.2 on the same seeds
 # (reports/trade/{cellulose_acetate,glass_beads}_quick_rayleigh/): tilt angle +0.55 +- 0.98
 # deg (acetate, 12 fillings) and -0.70 +- 0.99 deg (glass, 8), no shift resolved; every
-# critical frequency the same; 1.65x and 1.5x faster. Standard keeps 0.2: at 0.4 its
-# acetate angle moved -4.1 +- 1.8 deg (reports/trade/cellulose_acetate/).
+# critical frequency the same; 1.65x and 1.5x faster.
 QUICK_RAYLEIGH_FRACTION = 0.3
+# Standard's step at 0.3 of the Rayleigh time too (issue 16, item 4), measured against 0.2
+# on the same seeds, 12 fillings a row (reports/trade/{cellulose_acetate,glass_beads}_
+# standard_rayleigh{,_seed6}/): tilt angle +0.67 +- 0.73 deg (acetate) and -0.13 +- 0.98
+# deg (glass), no shift resolved; sway within one bisection step (-1.6 %, -1.7 %, 0 %),
+# heave the same; the rows 1.7x to 1.9x faster. At 0.4 the acetate angle had moved
+# -4.1 +- 1.8 deg (reports/trade/cellulose_acetate/), so 0.3 is the step's end.
+STANDARD_RAYLEIGH_FRACTION = 0.3
 
 PRESETS = {
     # No preset tilts fast before the expected onset: the trade study (reports/trade/
@@ -255,7 +263,7 @@ PRESETS = {
                          tank_length_d=STANDARD_TANK_LENGTH_D, integrator="verlet",
                          fillings=TILT_DEFAULT_FILLINGS, hw_implicit=True,
                          pretilt_rate_deg_per_s=0.0, pretilt_until_deg=0.0,
-                         overlap_guard=0.02, rayleigh_fraction=RAYLEIGH_FRACTION),
+                         overlap_guard=0.02, rayleigh_fraction=STANDARD_RAYLEIGH_FRACTION),
     # The finest setting this machine affords for a whole assessment (about 4x standard's
     # steps): 2.5x stiffer contacts, half the time step, the test rate throughout. The real
     # modulus in the regulatory box (800x stiffer for acetate: a 29x smaller step, 10x the

@@ -141,15 +141,15 @@ def test_damped_shaking_gives_a_result(glass, e, axis, frequency_hz):
     Gamma = 1.6) or sliding (sway: Gamma = 0.9, above tan of the beads' angle), or a clear
     error naming the step or the overlap. Quick and standard shake the same tank with the
     same contacts here (the landing bound sets the stiffness, the shaking guard the
-    overlap limit) and differ only in the Rayleigh bound on the step, quick's the larger
-    (0.3 against 0.2 t_R), which the test checks: quick's run, the coarser step, stands
-    for both."""
+    overlap limit) and differ at most in the Rayleigh bound on the step, quick's at least
+    standard's (both 0.3 t_R today), which the test checks: quick's run, the coarser
+    step, stands for both."""
     m = glass.with_overrides(restitution=e)
     quick, standard = (dataclasses.replace(get_preset(p), box_scale=0.08, tank_length_d=None)
                        for p in ("quick", "standard"))      # both in the seed's tank
     scales = [shake_stiffness_scale(m, f, 0.1, frequency_hz, 0.1) for f in (quick, standard)]
     assert scales[0] == scales[1]
-    assert quick.rayleigh_fraction > standard.rayleigh_fraction
+    assert quick.rayleigh_fraction >= standard.rayleigh_fraction
     for f in (quick, standard):
         opts = f.engine_options()
         opts["overlap_max"] = max(opts["overlap_max"], SHAKE_OVERLAP_GUARD)
