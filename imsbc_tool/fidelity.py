@@ -43,7 +43,8 @@ class Fidelity:
     600 x 200 mm, which when given overrides box_length_d (a trade study's knob, a test's
     small box); integrator: 'verlet' or 'gear'; fillings: independent fillings of the
     tilting box; hw_implicit: semi-implicit Haff-Werner branch (lifts its dt bound);
-    cs_implicit: semi-implicit Cundall-Strack tangential damping (lifts its dt bound);
+    cs_implicit: semi-implicit Cundall-Strack tangential damping (its dt bound becomes an
+    accuracy bound, ``engine.config.CS_IMPLICIT_STEP_GAIN`` times longer);
     pretilt_rate_deg_per_s and pretilt_until_fraction: tilt fast up to that fraction of
     the expected onset (see :mod:`experiments.tilting_box`), 0 for no pre-tilt;
     overlap_guard: the engine's overlap guard / d; rayleigh_fraction: dt is also at most

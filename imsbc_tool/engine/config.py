@@ -96,9 +96,10 @@ VISCOUS_SAFETY = 0.5              # dt <= 0.5 * (2 m / gamma) for every explicit
 # collision gains energy once dt gamma_n / m_eff exceeds about 0.3 at the overlap scale
 # (benchmarks/viscous_step.py), so its stability bounds take dt <= 0.1 * (2 m / gamma).
 VISCOUS_SAFETY_BY_INTEGRATOR = {"verlet": VISCOUS_SAFETY, "gear": 0.1}
-# The Cundall-Strack tangential damping taken semi-implicitly (ContactModel.cs_implicit) is
-# stable at any step, but it resolves the contact's tangential transient less well as
-# x = gamma_t dt / m_t grows. Its bound is this factor times the explicit one: there (x =
+# The Cundall-Strack tangential damping taken semi-implicitly (ContactModel.cs_implicit)
+# adds no stability limit of its own (the spring's remains, which the Hertz bound keeps),
+# but it resolves the contact's tangential transient less well as x = gamma_t dt / m_t
+# grows. Its bound is this factor times the explicit one: there (x =
 # 1.4 at the guard overlap) a sphere's damped tangential oscillation on a plane is closer
 # to the analytic solution (RMS force error 0.25 to 0.41 of the RMS force for restitution
 # 0.2 to 0.05) than the explicit form is at its own bound (0.45 to 0.50; tests/

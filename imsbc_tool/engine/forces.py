@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 
 from .config import (F_CS_IMPLICIT, F_H_R, F_H_T, F_HW_IMPLICIT, F_ROLLING, F_ROTATING,
-                     F_TANGENTIAL, P_A, P_DT, P_E_STAR, P_G_STAR, P_GAMMA_S, P_GRAVITY, P_MU, P_MU_ROLL,
-                     P_ROLL_DAMP, SPHERE_TANGENTIAL_MASS_FACTOR, ST_OK, ST_PLANE,
+                     F_TANGENTIAL, P_A, P_DT, P_E_STAR, P_G_STAR, P_GAMMA_S, P_GRAVITY, P_MU,
+                     P_MU_ROLL, P_ROLL_DAMP, SPHERE_TANGENTIAL_MASS_FACTOR, ST_OK, ST_PLANE,
                      JIT_OPTIONS)
 from .touch import _touch
 

@@ -84,8 +84,9 @@ def choose_timestep(*, e_star_pa, young_modulus_pa, poisson_ratio, density_kg_pe
     particles of ``radius_mean_m`` [m] (default: radius_min_m) colliding at that speed with
     ``integrator``; ``g_star_pa`` (Mindlin G* [Pa], Cundall-Strack only) adds the
     stability bound of the tangential spring's damping, or, with that damping taken
-    semi-implicitly (``tangential_damping_implicit``, Verlet), :data:`config.CS_IMPLICIT_STEP_GAIN`
-    times it (an accuracy bound: the semi-implicit damping adds no stability limit of its own)."""
+    semi-implicitly (``tangential_damping_implicit``, Verlet),
+    :data:`config.CS_IMPLICIT_STEP_GAIN` times it (an accuracy bound: the semi-implicit
+    damping adds no stability limit of its own)."""
     if integrator not in VISCOUS_SAFETY_BY_INTEGRATOR:
         raise ValueError(f"integrator must be one of {sorted(VISCOUS_SAFETY_BY_INTEGRATOR)}, "
                          f"got {integrator!r}")
