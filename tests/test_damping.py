@@ -200,7 +200,7 @@ def test_semi_implicit_tangential_damping_at_its_bound_beats_the_explicit_at_its
 def test_semi_implicit_tangential_damping_lifts_the_step_bound():
     """With the damping semi-implicit, the automatic step's tangential bound is
     CS_IMPLICIT_STEP_GAIN times the explicit one (Verlet; Gear keeps the explicit bound),
-    and urea prills' standard tilting box (at 0.3 of the Rayleigh time), bound by it,
+    and urea prills' standard tilting box (the preset's step fractions), bound by it,
     steps 1.4 times longer (the step set by the smallest of 400 drawn grains; the next
     bound, Rayleigh's, lies just above)."""
     mat = load_material("materials/urea_prills.yaml")
@@ -213,7 +213,8 @@ def test_semi_implicit_tangential_damping_lifts_the_step_bound():
         for implicit in (False, True):
             sim = Simulation(spread, radii, cc.density_kg_per_m3,
                              contact_model(cc, cs_implicit=implicit), integrator=integrator,
-                             dt_fraction=fid.dt_fraction, rayleigh_fraction=0.3)
+                             dt_fraction=fid.dt_fraction,
+                             rayleigh_fraction=fid.rayleigh_fraction)
             steps[integrator, implicit] = sim.timestep
     explicit, implicit = steps["verlet", False], steps["verlet", True]
     assert implicit.bounds_s["tangential_damping"] == pytest.approx(
