@@ -68,6 +68,12 @@ class Law:
                    cs_implicit=bool(contact.cs_implicit))
 
 
+def semi_implicit(gamma, dt, m_t):
+    """A tangential damping coefficient gamma [N s/m] taken semi-implicitly over dt [s]
+    on the tangential mass m_t [kg]: gamma / (1 + gamma dt / m_t)."""
+    return gamma / (1.0 + gamma * dt / m_t)
+
+
 def contact_law(law, xi, xi_dot, u_t, w_rel, r_eff, m_t, i_roll, hist_t=0.0, hist_r=0.0,
                 info=None):
     """One touching contact, from the formulas of the contact module's docstring.
@@ -84,14 +90,14 @@ def contact_law(law, xi, xi_dot, u_t, w_rel, r_eff, m_t, i_roll, hist_t=0.0, his
     if law.tangential == "haff_werner":
         gamma = law.gamma_s
         if law.hw_implicit:
-            gamma = law.gamma_s / (1.0 + law.gamma_s * law.dt / m_t)
+            gamma = semi_implicit(law.gamma_s, law.dt, m_t)
         f_t = math.copysign(min(gamma * abs(u_t), cap), u_t) if u_t != 0.0 else 0.0
         capped = gamma * abs(u_t) > cap
     elif law.tangential == "cundall_strack":
         k_t = 8.0 * law.g_star * math.sqrt(r_eff * xi)
         gamma_t = 2.0 / 3.0 * law.damping_a * k_t
         if law.cs_implicit:
-            gamma_t = gamma_t / (1.0 + gamma_t * law.dt / m_t)
+            gamma_t = semi_implicit(gamma_t, law.dt, m_t)
         hist_t = hist_t + u_t * law.dt
         trial = k_t * hist_t + gamma_t * u_t
         if abs(trial) > cap:

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from naive import body_frame
+from naive import body_frame, semi_implicit
 
 Z = np.array([0.0, 0.0, 1.0])
 
@@ -53,7 +53,7 @@ def contact_law(law, xi, xi_dot, u, w_roll, r_eff, m_t, i_roll, spring_t, spring
     if law.tangential == "haff_werner":
         gamma = law.gamma_s
         if law.hw_implicit:
-            gamma = law.gamma_s / (1.0 + law.gamma_s * law.dt / m_t)
+            gamma = semi_implicit(law.gamma_s, law.dt, m_t)
         speed = norm(u)
         if speed > 0.0:
             f_t = min(gamma * speed, cap) * u / speed
@@ -62,7 +62,7 @@ def contact_law(law, xi, xi_dot, u, w_roll, r_eff, m_t, i_roll, spring_t, spring
         k_t = 8.0 * law.g_star * math.sqrt(r_eff * xi)
         gamma_t = 2.0 / 3.0 * law.damping_a * k_t
         if law.cs_implicit:
-            gamma_t = gamma_t / (1.0 + gamma_t * law.dt / m_t)
+            gamma_t = semi_implicit(gamma_t, law.dt, m_t)
         s = to_tangent_plane(s, n) + u * law.dt
         trial = k_t * s + gamma_t * u
         if norm(trial) > cap:

@@ -5,6 +5,7 @@ every restitution the schema admits (0.05 to 1) is simulated as asked.
 References: the two-body collision ODE solved by scipy (``contact_theory.collision``, no
 engine code), and rigid-body mechanics of a sphere rolling on an incline."""
 import math
+from collections import namedtuple
 
 import numpy as np
 import pytest
@@ -91,22 +92,44 @@ def test_viscous_step_is_continuous_and_falls_with_damping():
 # sign step by step (bounded by the Coulomb cap) while the mean stays right, which is how a
 # strongly damped bed kept jittering instead of settling.
 
-def _rolling(e, dt_s=None, theta_deg=2.0, gravity=100 * G, cs_implicit=False):
-    """The sphere under a hundredfold gravity (a contact loaded like one deep in a bed, so
-    that the limit lies well inside the step the contact duration allows)."""
-    mat = load_material(GLASS).with_overrides(restitution=e)
+SphereContact = namedtuple("SphereContact", "mat cc radius m xi k_t gamma_t")
+
+
+def _sphere_contact(e, gravity, theta_deg=0.0, friction=None):
+    """A glass sphere (restitution e, stiffness scale 1e-3) at its static overlap on the
+    floor y = 0 under ``gravity`` [m/s^2] tilted by theta: its SphereContact (material,
+    contact constants, radius [m], m [kg], overlap xi [m], k_t [N/m], gamma_t [N s/m])."""
+    over = {"restitution": e} if friction is None else {"restitution": e, "friction": friction}
+    mat = load_material(GLASS).with_overrides(**over)
     cc = mat.contact_constants(1e-3)
     radius = 0.5 * mat.diameter_m
     m = mat.density_kg_per_m3 * 4.0 / 3.0 * math.pi * radius ** 3
-    th = math.radians(theta_deg)
     k = 4.0 / 3.0 * cc.e_star_pa * math.sqrt(radius)           # sphere-plane: R_eff = R
-    xi = (m * gravity * math.cos(th) / k) ** (2.0 / 3.0)
+    xi = (m * gravity * math.cos(math.radians(theta_deg)) / k) ** (2.0 / 3.0)
+    k_t = 8.0 * cc.g_star_pa * math.sqrt(radius * xi)
+    return SphereContact(mat, cc, radius, m, xi, k_t, 2.0 / 3.0 * cc.damping_a_s * k_t)
+
+
+def _sphere_on_plane(contact, gravity, kinematics=None, dt_s=None, cs_implicit=False,
+                     v0=0.0):
+    """The Simulation of the sphere of ``contact`` (:func:`_sphere_contact`) in the
+    container motion ``kinematics`` (None: at rest), pushed along the floor at v0 [m/s]."""
+    c = contact
+    return Simulation(np.array([[0.0, c.radius - c.xi]]), np.array([c.radius]),
+                      c.mat.density_kg_per_m3, contact_model(c.cc, cs_implicit=cs_implicit),
+                      walls=Walls(planes=np.array([[0.0, 1.0, 0.0]])), kinematics=kinematics,
+                      domain_m=(-1.0, -0.05, 1.0, 0.05), dt_s=dt_s,
+                      gravity_m_per_s2=gravity, velocities_m_per_s=np.array([[v0, 0.0]]))
+
+
+def _rolling(e, dt_s=None, theta_deg=2.0, gravity=100 * G, cs_implicit=False):
+    """The sphere under a hundredfold gravity (a contact loaded like one deep in a bed, so
+    that the limit lies well inside the step the contact duration allows)."""
+    contact = _sphere_contact(e, gravity, theta_deg)
+    m, gamma_t = contact.m, contact.gamma_t
+    th = math.radians(theta_deg)
     kin = Kinematics(np.array([[0.0, th, 0.0, 0.0, 0.0, 0.0]]))
-    sim = Simulation(np.array([[0.0, radius - xi]]), np.array([radius]),
-                     mat.density_kg_per_m3, contact_model(cc, cs_implicit=cs_implicit),
-                     walls=Walls(planes=np.array([[0.0, 1.0, 0.0]])), kinematics=kin,
-                     domain_m=(-1.0, -0.05, 1.0, 0.05), dt_s=dt_s, gravity_m_per_s2=gravity)
-    gamma_t = 2.0 / 3.0 * cc.damping_a_s * 8.0 * cc.g_star_pa * math.sqrt(radius * xi)
+    sim = _sphere_on_plane(contact, gravity, kin, dt_s, cs_implicit)
     limit = 2.0 * (m / 3.5) / gamma_t
     sim.advance(max(int(0.0005 / sim.dt), 1))                   # past the start-up
     f = np.empty(100)
@@ -149,21 +172,12 @@ def test_semi_implicit_tangential_damping_is_stable_above_the_explicit_limit():
 
 def _tangential_oscillation(e, x, cs_implicit, periods=3.0, gravity=100 * G):
     """(engine force, analytic force) [N] at the steps of dt = x m_t / gamma_t."""
-    mat = load_material(GLASS).with_overrides(restitution=e, friction=5.0)
-    cc = mat.contact_constants(1e-3)
-    radius = 0.5 * mat.diameter_m
-    m = mat.density_kg_per_m3 * 4.0 / 3.0 * math.pi * radius ** 3
-    xi = (m * gravity / (4.0 / 3.0 * cc.e_star_pa * math.sqrt(radius))) ** (2.0 / 3.0)
-    k_t = 8.0 * cc.g_star_pa * math.sqrt(radius * xi)
-    gamma_t = 2.0 / 3.0 * cc.damping_a_s * k_t
+    contact = _sphere_contact(e, gravity, friction=5.0)
+    m, k_t, gamma_t = contact.m, contact.k_t, contact.gamma_t
     m_t = m / 3.5
     dt = x * m_t / gamma_t
     v0 = 1e-4
-    sim = Simulation(np.array([[0.0, radius - xi]]), np.array([radius]),
-                     mat.density_kg_per_m3, contact_model(cc, cs_implicit=cs_implicit),
-                     walls=Walls(planes=np.array([[0.0, 1.0, 0.0]])),
-                     domain_m=(-1.0, -0.05, 1.0, 0.05), dt_s=dt, gravity_m_per_s2=gravity,
-                     velocities_m_per_s=np.array([[v0, 0.0]]))
+    sim = _sphere_on_plane(contact, gravity, dt_s=dt, cs_implicit=cs_implicit, v0=v0)
     w0 = math.sqrt(k_t / m_t)
     n = int(periods * 2.0 * math.pi / w0 / dt)
     force = np.empty(n)

@@ -55,13 +55,21 @@ def _normal_force(xi, xi_dot, sqrt_r_eff, k_pre, a_damp):
 
 
 @njit(**JIT_OPTIONS, inline="always")
+def _semi_implicit(gamma, dt, inv_m_t):
+    """A tangential damping coefficient gamma [N s/m] in its semi-implicit form for the
+    step dt [s] and 1/m_t [1/kg]: gamma / (1 + gamma dt / m_t), the damping force taken
+    at the slip after the step (both tangential laws use it)."""
+    return gamma / (1.0 + gamma * dt * inv_m_t)
+
+
+@njit(**JIT_OPTIONS, inline="always")
 def _haff_werner(speed, cap, gamma_s, dt, inv_m_t, implicit):
     """Haff-Werner tangential force magnitude [N] at slip speed |u| [m/s] >= 0, Coulomb
     cap mu f_n [N], gamma_s [N s/m]; inv_m_t = 1/m_t [1/kg], the inverse tangential
     effective mass (translation and spin of both bodies), for the semi-implicit form."""
     g = gamma_s
     if implicit:
-        g = gamma_s / (1.0 + gamma_s * dt * inv_m_t)
+        g = _semi_implicit(gamma_s, dt, inv_m_t)
     f = g * speed
     if f > cap:
         f = cap
@@ -77,7 +85,7 @@ def _mindlin(k, sq, a_damp, kt_ratio, dt, inv_m_t, implicit):
     k_t = kt_ratio * k * sq
     gamma_t = 0.6666666666666666 * a_damp * k_t
     if implicit:
-        gamma_t = gamma_t / (1.0 + gamma_t * dt * inv_m_t)
+        gamma_t = _semi_implicit(gamma_t, dt, inv_m_t)
     return k_t, gamma_t
 
 
