@@ -395,7 +395,8 @@ def test_list_overflow_is_reported():
         return (np.zeros(n + 1, np.int64), np.zeros(cap, np.int32), np.zeros((cap, nh)),
                 np.zeros(n + 1, np.int64), np.zeros(cap_w, np.int32), np.zeros((cap_w, nh)),
                 np.zeros(cap), np.zeros(cap_w), np.zeros(n + 1, np.int64),
-                np.zeros(n * n_pl, np.int32), np.zeros((n * n_pl, nh)))
+                np.zeros(n * n_pl, np.int32), np.zeros((n * n_pl, nh)),
+                np.zeros(n + 1, np.int64), np.zeros(cap, np.int64), np.zeros((cap, 4)))
     for cap, cap_w, st in ((listed_pairs - 1, 1000, C.ST_OVERFLOW),
                            (listed_pairs, 1000, C.ST_OK), (listed_pairs, 1, C.ST_OVERFLOW)):
         lists = Lists(*short_lists(cap, cap_w))

@@ -21,7 +21,10 @@ W wall particles, P plane walls, nh history columns, K kinematics samples):
 * :data:`Lists`: the neighbour lists and contact history (layout in :mod:`.neighbors`):
   pp_start (n+1), pp_j (cap), pp_hist (cap, nh), pw_start (n+1), pw_j (cap_w),
   pw_hist (cap_w, nh), pp_sre (cap), pw_sre (cap_w) = sqrt(R_eff) [m^0.5], pl_start
-  (n+1), pl_q (n P), pl_hist (n P, nh).
+  (n+1), pl_q (n P), pl_hist (n P, nh); in 3D (length 0 in 2D) the force evaluation's
+  buffer of the touching pairs, laid out as the half list: pp_touch_start (n+1),
+  pp_touch (cap) int64 their list slots, pp_touch_d (cap, 4) r_j - r_i [m] and its
+  square [m^2] (written by each evaluation, no state between them).
 * :data:`Scratch`: the arrays a rebuild writes before swapping them in (the first six
   fields of a Lists) and the particles' cell grid (cell_start (cells+1), cell_items (n)).
 * :data:`WallSet`: pos (W, nd), rad (W) [m]; planes (P, nd+1) rows (normal, c) with the
@@ -41,7 +44,7 @@ from collections import namedtuple
 Particles = namedtuple("Particles", "pos vel spin angle force torque rad mass inv_m inertia "
                                     "active pos0 image")
 Lists = namedtuple("Lists", "pp_start pp_j pp_hist pw_start pw_j pw_hist pp_sre pw_sre "
-                            "pl_start pl_q pl_hist")
+                            "pl_start pl_q pl_hist pp_touch_start pp_touch pp_touch_d")
 Scratch = namedtuple("Scratch", "pp_start pp_j pp_hist pw_start pw_j pw_hist cell_start "
                                 "cell_items")
 WallSet = namedtuple("WallSet", "pos rad planes cell_start cell_items")

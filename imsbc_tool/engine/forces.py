@@ -13,8 +13,9 @@ the frame terms of the force have no z component, in 2D and 3D alike.
 
 Contacts: three partner loops (mobile particles through the half list, wall particles,
 plane walls), each computing its own geometry and calling the per-contact body
-:func:`.touch._touch`, which holds the laws. Along a periodic z the pair separation is
-the minimum image.
+:func:`.touch._touch`, which holds the laws. In 3D the mobile pairs are read in two
+passes: the touching pairs of the list first (:func:`_touching_pairs`), then the laws
+over those alone. Along a periodic z the pair separation is the minimum image.
 """
 import math
 
@@ -83,6 +84,51 @@ def _law(prm, flg):
 
 
 @njit(**JIT_OPTIONS)
+def _touching_pairs(P, L, B):
+    """The first of the two passes over the half list (3D): for each particle i, the list
+    slots p of its pairs whose spheres touch (|r_j - r_i| < R_i + R_j, the minimum image
+    along a periodic z) in ``L.pp_touch[L.pp_touch_start[i]:L.pp_touch_start[i + 1]]``,
+    in list order, with their separation r_j - r_i [m] and its square [m^2] in the same
+    rows of ``L.pp_touch_d``; the history of the pairs that do not touch is cleared.
+    Branch-free in the pair loop (each pair is written, the count advanced only when it
+    touches): which pairs touch is the unpredictable part of a contact search."""
+    nd = len(B.lo)
+    pos, rad, active = P.pos, P.rad, P.active
+    pp_start, pp_j, pp_hist = L.pp_start, L.pp_j, L.pp_hist
+    touch_start, touch_p, touch_d = L.pp_touch_start, L.pp_touch, L.pp_touch_d
+    period_z = B.period[nd - 1] if nd == 3 else 0.0
+    nh = pp_hist.shape[1]
+    k = 0
+    for i in range(pos.shape[0]):
+        touch_start[i] = k
+        if not active[i]:
+            continue
+        xi_ = pos[i, 0]
+        yi_ = pos[i, 1]
+        zi_ = pos[i, 2] if nd == 3 else 0.0
+        ri = rad[i]
+        for q in range(pp_start[i], pp_start[i + 1]):
+            p = np.uint64(q)
+            j = np.uint64(pp_j[p])
+            dx = pos[j, 0] - xi_
+            dy = pos[j, 1] - yi_
+            dz = _min_image(pos[j, 2] - zi_, period_z) if nd == 3 else 0.0
+            d2 = dx * dx + dy * dy + dz * dz
+            rs = ri + rad[j]
+            touching = d2 < rs * rs
+            touch_p[k] = q
+            touch_d[k, 0] = dx
+            touch_d[k, 1] = dy
+            touch_d[k, 2] = dz
+            touch_d[k, 3] = d2
+            keep = 1.0 if touching else 0.0
+            for hh in range(nh):
+                pp_hist[p, hh] *= keep
+            k += 1 if touching else 0
+    touch_start[pos.shape[0]] = k
+
+
+@njit(**JIT_OPTIONS)
 def _compute_forces(t, P, L, W, M, B):
     """Fill ``P.force`` (n, nd) [N] and ``P.torque`` (n or 0, ns) [N m] at time t [s].
 
@@ -137,6 +183,9 @@ def _compute_forces(t, P, L, W, M, B):
             torque[i, ns - 1] = -inertia[i] * thdd
     max_ov = 0.0           # largest overlap / pair diameter
     contacts = 0
+    touch_start, touch_p, touch_d = L.pp_touch_start, L.pp_touch, L.pp_touch_d
+    if nd == 3:
+        _touching_pairs(P, L, B)
     nh = pp_hist.shape[1]
     n_pl = planes.shape[0]
     for i in range(n):
@@ -165,23 +214,37 @@ def _compute_forces(t, P, L, W, M, B):
         tix = 0.0
         tiy = 0.0
         tiz = 0.0
-        # --- mobile partners (half list): j gets the opposite force ---
-        for q in range(pp_start[i], pp_start[i + 1]):
-            p = np.uint64(q)          # unsigned indices: no negative-index wraparound
-            j = np.uint64(pp_j[p])
-            dx = pos[j, 0] - xi_
-            dy = pos[j, 1] - yi_
-            dz = _min_image(pos[j, 2] - zi_, period_z) if nd == 3 else 0.0
-            rj = rad[j]
-            rs = ri + rj
-            d2 = dx * dx + dy * dy
+        # --- mobile partners (half list): j gets the opposite force. In 3D the touching
+        # pairs of i (found by _touching_pairs), so that this loop over contacts runs
+        # without the unpredictable "touching?" branch (the 3D benchmark's step 1.2x
+        # faster); in 2D, where a contact costs less, i's listed pairs (two passes made
+        # the 2D step 1.4x slower) ---
+        first, last = ((touch_start[i], touch_start[i + 1]) if nd == 3 else
+                       (pp_start[i], pp_start[i + 1]))
+        for q in range(first, last):
             if nd == 3:
-                d2 += dz * dz
-            if d2 >= rs * rs:
-                for hh in range(nh):        # read before writing: usually already clear
-                    if pp_hist[p, hh] != 0.0:
-                        pp_hist[p, hh] = 0.0
-                continue
+                p = np.uint64(touch_p[q])     # unsigned indices: no negative-index wraparound
+                j = np.uint64(pp_j[p])
+                dx = touch_d[q, 0]
+                dy = touch_d[q, 1]
+                dz = touch_d[q, 2]
+                d2 = touch_d[q, 3]
+                rj = rad[j]
+                rs = ri + rj
+            else:
+                p = np.uint64(q)
+                j = np.uint64(pp_j[p])
+                dx = pos[j, 0] - xi_
+                dy = pos[j, 1] - yi_
+                dz = 0.0
+                rj = rad[j]
+                rs = ri + rj
+                d2 = dx * dx + dy * dy
+                if d2 >= rs * rs:
+                    for hh in range(nh):        # read before writing: usually already clear
+                        if pp_hist[p, hh] != 0.0:
+                            pp_hist[p, hh] = 0.0
+                    continue
             d = math.sqrt(d2)
             inv_d = 1.0 / d
             nx_ = dx * inv_d
