@@ -57,9 +57,12 @@ SERIES: dict[str, tuple[DimensionRow, ...]] = {
     "glass beads (3 mm, Cundall-Strack)": (
         DimensionRow(0.0, 25.455, 2.144, 4), DimensionRow(3.0, 27.009, 2.868, 4),
         DimensionRow(6.0, 26.571, 1.539, 4)),
+    "wheat (4.3 mm, Cundall-Strack, rolling resistance)": (
+        DimensionRow(0.0, 35.452, 3.045, 4), DimensionRow(6.0, 37.095, 1.664, 4)),
 }
 STUDIES = {      # the committed study of each SERIES entry, under reports/trade/
     "glass beads (3 mm, Cundall-Strack)": "glass_beads_dimension",
+    "wheat (4.3 mm, Cundall-Strack, rolling resistance)": "wheat_dimension",
 }
 
 
