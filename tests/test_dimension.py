@@ -15,8 +15,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_a_2d_assessment_counts_the_largest_measured_difference(monkeypatch):
     """Two materials: plane 25 +- 2 (4) against slab 27 +- 3 (4), and plane 30 +- 1 (4)
-    against slab 30.5 +- 1 (4). b = -2 and -0.5, se = sqrt(4/4 + 9/4) = 1.803 and
-    sqrt(0.5) = 0.707; u = sqrt(b^2 + se^2) = 2.693 and 0.866: the first counts."""
+    against its deepest slab, 12 d, 31 +- 1 (4). b = -2 and -1, se = sqrt(4/4 + 9/4) =
+    1.803 and sqrt(0.5) = 0.707; u = sqrt(b^2 + se^2) = 2.693 and 1.225: the first
+    counts."""
     monkeypatch.setattr(D, "SERIES", {
         "a": (D.DimensionRow(0, 25.0, 2.0, 4), D.DimensionRow(6, 27.0, 3.0, 4)),
         "b": (D.DimensionRow(0, 30.0, 1.0, 4), D.DimensionRow(6, 30.5, 1.0, 4),
@@ -27,7 +28,26 @@ def test_a_2d_assessment_counts_the_largest_measured_difference(monkeypatch):
     assert comp.std_deg == pytest.approx(math.sqrt(4 + se * se), rel=1e-12)
     assert comp.coverage_factor == pytest.approx(student_t(comp.dof))
     assert "a 25.0 against 27.0 deg" in comp.basis and "difference -2.00 deg" in comp.basis
-    assert "(the others: b: -0.50 +- 0.71 deg)" in comp.basis
+    assert "(the others: b (12 d): -1.00 +- 0.71 deg)" in comp.basis
+    assert "a periodic slab 6 mean diameters deep" in comp.basis
+
+
+def test_each_material_is_held_against_its_deepest_slab(monkeypatch):
+    """Plane 22 +- 1 (4), slabs 6 d 23 +- 1 (4) and 12 d 25 +- 1 (4), and a 3 d slab below
+    SLAB_DEPTH_D that never counts: b = -3 against the 12 d slab, se = sqrt(1/4 + 1/4),
+    u = sqrt(9 + 0.5) = 3.082; with only the 3 d slab, nothing is measured."""
+    monkeypatch.setattr(D, "SERIES", {
+        "g": (D.DimensionRow(0, 22.0, 1.0, 4), D.DimensionRow(3, 40.0, 1.0, 4),
+              D.DimensionRow(12, 25.0, 1.0, 4), D.DimensionRow(6, 23.0, 1.0, 4))})
+    comp, reason = D.dimension_component(2)
+    assert reason is None
+    assert comp.std_deg == pytest.approx(math.sqrt(9 + 0.5), rel=1e-12)
+    assert "a periodic slab 12 mean diameters deep" in comp.basis
+    assert "a 12 d slab and a deeper one" in D.dimension_note(2)
+    monkeypatch.setattr(D, "SERIES", {
+        "g": (D.DimensionRow(0, 22.0, 1.0, 4), D.DimensionRow(3, 40.0, 1.0, 4))})
+    comp, reason = D.dimension_component(2)
+    assert comp is None and "was not measured" in reason
 
 
 def test_a_3d_box_or_no_measurement_counts_nothing_and_says_why(monkeypatch):

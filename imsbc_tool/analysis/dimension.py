@@ -11,10 +11,11 @@ length and of the fidelity's error,
 material whose difference is the largest in that sense (the difference was not found to
 be one number across materials, so the largest measured stands for an unmeasured one).
 
-What it assumes, and says in its basis: the slab of :data:`SLAB_DEPTH_D` diameters stands
-for the 3D bed (a deeper slab, and the Code's box with its side walls, are stated as not
-counted); the difference measured in the 32 d box at quick's contacts holds in the
-presets' other boxes and contacts.
+Each material is held against its deepest slab measured, at least :data:`SLAB_DEPTH_D`
+diameters deep (glass beads: 12 d, wheat: 6 d). What it assumes, and says in its basis:
+that slab stands for the 3D bed (a deeper slab, and the Code's box with its side walls,
+are stated as not counted); the difference measured in the 32 d box at quick's contacts
+holds in the presets' other boxes and contacts.
 """
 from __future__ import annotations
 
@@ -47,33 +48,42 @@ class DimensionRow:
                                  + ("" if name == "angle_deg" else " >= 0"))
 
 
-SLAB_DEPTH_D = 6.0      # the slab a 2D assessment is held against [mean diameters]
+SLAB_DEPTH_D = 6.0      # the shallowest slab a 2D assessment is held against [mean diameters]
 
 # Measured at quick's contacts and box (32 d), 0.3 deg/s, 4 fillings, seeds 0 to 3; the
-# committed studies reports/trade/<m>_dimension/, by
+# committed studies reports/trade/<study>/ of STUDIES, by
 #   imsbc-tool trade materials/<m>.yaml --tests tilt --base quick --vary depth_d=0,6
-#     --reference depth_d=0 --fillings 4 --out reports/trade/<m>_dimension
+#     --reference depth_d=0 --fillings 4 --out reports/trade/<study>
+# (glass beads' first study also a 3 d row; its second --vary depth_d=0,12). Each entry
+# is one study, its rows paired on the same seeds: glass beads' first ran at quick's
+# Rayleigh fraction before issue 16 (0.2), its second and wheat's at today's (0.3).
 SERIES: dict[str, tuple[DimensionRow, ...]] = {
-    "glass beads (3 mm, Cundall-Strack)": (
+    "glass beads (3 mm, Cundall-Strack), quick at 0.2 of the Rayleigh time": (
         DimensionRow(0.0, 25.455, 2.144, 4), DimensionRow(3.0, 27.009, 2.868, 4),
         DimensionRow(6.0, 26.571, 1.539, 4)),
+    "glass beads (3 mm, Cundall-Strack)": (
+        DimensionRow(0.0, 22.780, 1.142, 4), DimensionRow(12.0, 26.025, 1.257, 4)),
     "wheat (4.3 mm, Cundall-Strack, rolling resistance)": (
         DimensionRow(0.0, 35.452, 3.045, 4), DimensionRow(6.0, 37.095, 1.664, 4)),
 }
 STUDIES = {      # the committed study of each SERIES entry, under reports/trade/
-    "glass beads (3 mm, Cundall-Strack)": "glass_beads_dimension",
+    "glass beads (3 mm, Cundall-Strack), quick at 0.2 of the Rayleigh time":
+        "glass_beads_dimension",
+    "glass beads (3 mm, Cundall-Strack)": "glass_beads_dimension_12d",
     "wheat (4.3 mm, Cundall-Strack, rolling resistance)": "wheat_dimension",
 }
 
 
 def _difference(rows, depth_d):
-    """(b, se, parts, plane, slab) of the plane against the slab ``depth_d`` deep in
-    ``rows`` (b [deg] the plane's mean minus the slab's, se [deg] its standard error,
-    parts the rows' (std_deg, fillings)), or None when either was not measured."""
+    """(b, se, parts, plane, slab) of the plane against the deepest slab at least
+    ``depth_d`` deep in ``rows`` (b [deg] the plane's mean minus the slab's, se [deg] its
+    standard error, parts the rows' (std_deg, fillings)), or None when either was not
+    measured."""
     plane = next((r for r in rows if r.depth_d == 0), None)
-    slab = next((r for r in rows if r.depth_d == depth_d), None)
-    if plane is None or slab is None:
+    slabs = [r for r in rows if r.depth_d >= depth_d]
+    if plane is None or not slabs:
         return None
+    slab = max(slabs, key=lambda r: r.depth_d)
     return (*mean_difference(plane, slab), plane, slab)
 
 
@@ -98,10 +108,11 @@ def dimension_component(dimension: int, depth_d: float = 0.0, side_walls: bool =
         per[name] = (u, dof, b, se, plane, slab)
     name = max(per, key=lambda k: per[k][0])
     u, dof, b, se, plane, slab = per[name]
-    others = "; ".join(f"{k}: {v[2]:+.2f} +- {v[3]:.2f} deg" for k, v in per.items()
-                       if k != name)
-    basis = (f"the 2D plane against a periodic slab {SLAB_DEPTH_D:g} mean diameters deep, "
-             f"measured at quick's contacts in the 32 d box, 0.3 deg/s, the same seeds: "
+    others = "; ".join(f"{k} ({v[5].depth_d:g} d): {v[2]:+.2f} +- {v[3]:.2f} deg"
+                       for k, v in per.items() if k != name)
+    basis = (f"the 2D plane against a periodic slab {slab.depth_d:g} mean diameters deep "
+             f"(each material's deepest measured), measured at quick's contacts in the "
+             f"32 d box, 0.3 deg/s, the same seeds: "
              f"{name} {plane.angle_deg:.1f} against {slab.angle_deg:.1f} deg "
              f"({plane.fillings} and {slab.fillings} fillings), difference {b:+.2f} deg, "
              f"standard error {se:.2f} deg, the largest u of the materials measured"
@@ -119,5 +130,7 @@ def dimension_note(dimension: int, depth_d: float = 0.0, side_walls: bool = Fals
     if dimension == 3:
         return (f"Not counted: the difference between this {depth_d:g} d periodic slab and "
                 "the Code's box with its front and back walls.")
-    return (f"Not counted: the difference between the {SLAB_DEPTH_D:g} d slab and a deeper "
-            "one, and the Code's box with its front and back walls.")
+    deepest = max((r.depth_d for rows in SERIES.values() for r in rows),
+                  default=SLAB_DEPTH_D)
+    return (f"Not counted: the difference between a {max(deepest, SLAB_DEPTH_D):g} d slab "
+            "and a deeper one, and the Code's box with its front and back walls.")
