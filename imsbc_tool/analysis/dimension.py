@@ -54,7 +54,8 @@ SLAB_DEPTH_D = 6.0      # the shallowest slab a 2D assessment is held against [m
 # committed studies reports/trade/<study>/ of STUDIES, by
 #   imsbc-tool trade materials/<m>.yaml --tests tilt --base quick --vary depth_d=0,6
 #     --reference depth_d=0 --fillings 4 --out reports/trade/<study>
-# (glass beads' first study also a 3 d row; its second --vary depth_d=0,12). Each entry
+# (glass beads' first study also a 3 d row, wheat's a 4 d row; glass beads' second
+# --vary depth_d=0,12). Each entry
 # is one study, its rows paired on the same seeds: glass beads' first ran at quick's
 # Rayleigh fraction before issue 16 (0.2), its second and wheat's at today's (0.3).
 SERIES: dict[str, tuple[DimensionRow, ...]] = {
@@ -64,7 +65,8 @@ SERIES: dict[str, tuple[DimensionRow, ...]] = {
     "glass beads (3 mm, Cundall-Strack)": (
         DimensionRow(0.0, 22.780, 1.142, 4), DimensionRow(12.0, 26.025, 1.257, 4)),
     "wheat (4.3 mm, Cundall-Strack, rolling resistance)": (
-        DimensionRow(0.0, 35.452, 3.045, 4), DimensionRow(6.0, 37.095, 1.664, 4)),
+        DimensionRow(0.0, 35.452, 3.045, 4), DimensionRow(4.0, 38.156, 2.560, 4),
+        DimensionRow(6.0, 37.095, 1.664, 4)),
 }
 STUDIES = {      # the committed study of each SERIES entry, under reports/trade/
     "glass beads (3 mm, Cundall-Strack), quick at 0.2 of the Rayleigh time":
