@@ -55,9 +55,9 @@ SLAB_DEPTH_D = 6.0      # the shallowest slab a 2D assessment is held against [m
 #   imsbc-tool trade materials/<m>.yaml --tests tilt --base quick --vary depth_d=0,6
 #     --reference depth_d=0 --fillings 4 --out reports/trade/<study>
 # (glass beads' first study also a 3 d row, wheat's a 4 d row; glass beads' second
-# --vary depth_d=0,12). Each entry
-# is one study, its rows paired on the same seeds: glass beads' first ran at quick's
-# Rayleigh fraction before issue 16 (0.2), its second and wheat's at today's (0.3).
+# --vary depth_d=0,12). Each entry is one study, its rows paired on the same seeds:
+# glass beads' first ran at quick's Rayleigh fraction before issue 16 (0.2), its second
+# and wheat's at today's (0.3).
 SERIES: dict[str, tuple[DimensionRow, ...]] = {
     "glass beads (3 mm, Cundall-Strack), quick at 0.2 of the Rayleigh time": (
         DimensionRow(0.0, 25.455, 2.144, 4), DimensionRow(3.0, 27.009, 2.868, 4),
@@ -102,8 +102,8 @@ def dimension_component(dimension: int, depth_d: float = 0.0, side_walls: bool =
     measured = {name: _difference(rows, SLAB_DEPTH_D) for name, rows in SERIES.items()}
     measured = {k: v for k, v in measured.items() if v is not None}
     if not measured:
-        return None, (f"the plane's difference from a {SLAB_DEPTH_D:g} d slab was not "
-                      "measured")
+        return None, (f"the plane's difference from a slab at least {SLAB_DEPTH_D:g} d "
+                      "deep was not measured")
     per = {}
     for name, (b, se, parts, plane, slab) in measured.items():
         u, dof = bias_uncertainty(b, se, parts)
