@@ -55,7 +55,7 @@ SLAB_DEPTH_D = 6.0      # the shallowest slab a 2D assessment is held against [m
 #   imsbc-tool trade materials/<m>.yaml --tests tilt --base quick --vary depth_d=0,6
 #     --reference depth_d=0 --fillings 4 --out reports/trade/<study>
 # (glass beads' first study also a 3 d row, wheat's a 4 d row; glass beads' second
-# --vary depth_d=0,12). Each entry is one study, its rows paired on the same seeds:
+# --vary depth_d=0,12,6). Each entry is one study, its rows paired on the same seeds:
 # glass beads' first ran at quick's Rayleigh fraction before issue 16 (0.2), its second
 # and wheat's at today's (0.3).
 SERIES: dict[str, tuple[DimensionRow, ...]] = {
@@ -63,7 +63,8 @@ SERIES: dict[str, tuple[DimensionRow, ...]] = {
         DimensionRow(0.0, 25.455, 2.144, 4), DimensionRow(3.0, 27.009, 2.868, 4),
         DimensionRow(6.0, 26.571, 1.539, 4)),
     "glass beads (3 mm, Cundall-Strack)": (
-        DimensionRow(0.0, 22.780, 1.142, 4), DimensionRow(12.0, 26.025, 1.257, 4)),
+        DimensionRow(0.0, 22.780, 1.142, 4), DimensionRow(6.0, 25.821, 1.881, 4),
+        DimensionRow(12.0, 26.025, 1.257, 4)),
     "wheat (4.3 mm, Cundall-Strack, rolling resistance)": (
         DimensionRow(0.0, 35.452, 3.045, 4), DimensionRow(4.0, 38.156, 2.560, 4),
         DimensionRow(6.0, 37.095, 1.664, 4)),
