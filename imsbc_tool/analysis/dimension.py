@@ -133,7 +133,6 @@ def dimension_note(dimension: int, depth_d: float = 0.0, side_walls: bool = Fals
     if dimension == 3:
         return (f"Not counted: the difference between this {depth_d:g} d periodic slab and "
                 "the Code's box with its front and back walls.")
-    deepest = max((r.depth_d for rows in SERIES.values() for r in rows),
-                  default=SLAB_DEPTH_D)
-    return (f"Not counted: the difference between a {max(deepest, SLAB_DEPTH_D):g} d slab "
+    deepest = max([SLAB_DEPTH_D] + [r.depth_d for rows in SERIES.values() for r in rows])
+    return (f"Not counted: the difference between a {deepest:g} d slab "
             "and a deeper one, and the Code's box with its front and back walls.")

@@ -291,13 +291,13 @@ class Simulation:
             cap = n * per // 2 + 16
             cap_w = (min(n, n_w) * per + 16) if n_w else 1
         n_pl = self.planes.shape[0]
-        cap_t = cap if nd == 3 else 0   # the touching pairs' buffer: 3D only
+        n_t, cap_t = (n + 1, cap) if nd == 3 else (0, 0)   # touching pairs: 3D only
         self.lists = Lists(
             np.zeros(n + 1, np.int64), np.zeros(cap, np.int32), np.zeros((cap, n_hist)),
             np.zeros(n + 1, np.int64), np.zeros(cap_w, np.int32), np.zeros((cap_w, n_hist)),
             np.zeros(cap), np.zeros(cap_w), np.zeros(n + 1, np.int64),
             np.zeros(max(n * n_pl, 1), np.int32), np.zeros((n * n_pl, n_hist)),
-            np.zeros(n + 1 if nd == 3 else 0, np.int64), np.zeros(cap_t, np.int64),
+            np.zeros(n_t, np.int64), np.zeros(cap_t, np.int64),
             np.zeros((cap_t, 4)))
         self._scratch = Scratch(
             np.zeros(n + 1, np.int64), np.zeros(cap, np.int32), np.zeros((cap, n_hist)),
